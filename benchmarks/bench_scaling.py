@@ -1,12 +1,24 @@
 """Scaling of the batch kernel with model size: the paper's two-area case against a 3-area,
 3-units-per-area system (reheat thermal, hydro, gas in each area; PI control).
 
-The claim checked: does the cost per simulation grow at most linearly with the number of
-states (ratio of times <= ratio of states)? With the dense Φ = e^{Ah} of the ETD2 kernel it
-does not: Φ x costs nx² per step (Φ of a connected system is dense), so the ratio lies between
-the state ratio and its square; the script prints all three.
+The claim checked (issue #9): a simulation of the big case costs at most the ratio of the
+state counts (39 / 11 = 3.55) times the paper's case. The paper case (2 areas) uses the dense
+exact exponential Φ = e^{Ah} (n_x² multiply-adds a step); the 3-area case is partitioned per
+area (Φ block-diagonal, Σ n_b², inter-area coupling as explicit channels), and Φ, Γ1, Γ2 are
+stored over their non-zeros.
 
-Run: ``python benchmarks/bench_scaling.py [--members M]``.
+Two figures per case, because ``simulate`` may integrate a member twice:
+
+* **pass**: one integration of the batch (channel slopes fixed, ``slopes=None``): the work
+  that grows with the model;
+* **auto**: the default, in which a member whose rate limit binds more than 20 % of the
+  horizon is rerun once with the binding regime integrated exactly. That depends on the
+  scenario, not on the size: the paper case with its GRC of 0.1 pu/s never binds that long,
+  the literal 0.1/60 pu/s reading and the 3-area case (thermal GRC 0.1/60 pu/s) do. Compare
+  like with like: big against paper-literal.
+
+Timings are the best of ``--repeat`` runs, the cases interleaved so that machine load hits
+them alike. Run: ``python benchmarks/bench_scaling.py [--members M]``.
 """
 
 from __future__ import annotations
@@ -14,8 +26,10 @@ from __future__ import annotations
 import argparse
 import time
 
+import numpy as np
+
 from lfckit.control.spec import PIController, PIDController
-from lfckit.sim.assemble import assemble
+from lfckit.sim.assemble import CH_SAT, assemble
 from lfckit.sim.scenario import LoadStep, Scenario
 from lfckit.sim.simulate import Member, simulate_members
 from lfckit.system import Area, System, TieLine
@@ -31,49 +45,62 @@ def big_system() -> System:
     return System(areas=areas, tie_lines=tls)
 
 
-def timed(members, repeat: int) -> float:
-    simulate_members(members[:1], store=False)  # compile / warm caches
-    best = float("inf")
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        simulate_members(members, store=False)
-        best = min(best, time.perf_counter() - t0)
-    return best / len(members)
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--members", type=int, default=64, help="batch size (default 64)")
     ap.add_argument("--dt", type=float, default=0.005, help="step, s (default 5 ms)")
     ap.add_argument("--t-end", type=float, default=60.0, help="horizon, s (default 60)")
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=5)
     a = ap.parse_args()
     sc = Scenario(t_end=a.t_end, dt=a.dt, loads=[LoadStep(area=1, size=0.01, at=1.0)])
-    paper = paper_two_area()
     pid = [PIDController(kp=[3.88 + 0.01 * k, 4.44], ki=[8.99, 8.15], kd=[2.91, 1.07])
            for k in range(a.members)]
-    big = big_system()
     pi = [PIController(kp=[0.02 + 1e-4 * k] * 3, ki=[0.2] * 3) for k in range(a.members)]
     cases = {
-        "paper two-area (PID, GRC+GDB)": (paper, pid),
-        "3 areas x 3 units (PI, GRC)": (big, pi),
+        "paper two-area (PID, GRC+GDB)": (paper_two_area(), pid),
+        "paper, literal GRC 0.1/60 pu/s": (paper_two_area(grc=0.1 / 60), pid),
+        "3 areas x 3 units (PI, GRC)": (big_system(), pi),
     }
-    rows = []
+    members = {k: [Member(s, c, sc) for c in cs] for k, (s, cs) in cases.items()}
+    reruns = {}
+    for label, ms in members.items():  # compile, warm caches, count regime reruns
+        res = simulate_members(ms, store=False)
+        sat = np.array([n.endswith("(saturation)") for n in res[0].channel_names])
+        act = np.array([r.channel_active_time for r in res])[:, sat]
+        reruns[label] = float(np.mean((act > 0.2 * a.t_end).any(axis=1))) if sat.any() else 0.0
+        simulate_members(ms, store=False, slopes=None)
+    best = {(k, mode): float("inf") for k in cases for mode in ("pass", "auto")}
+    for _ in range(a.repeat):
+        for label, ms in members.items():
+            for mode, slopes in (("pass", None), ("auto", "auto")):
+                t0 = time.perf_counter()
+                simulate_members(ms, store=False, slopes=slopes)
+                best[label, mode] = min(best[label, mode], time.perf_counter() - t0)
+    print(f"{a.members} members per batch, {a.t_end:g} s at dt = {a.dt * 1e3:g} ms, "
+          f"best of {a.repeat}")
+    print(f"{'case':<33}{'states':>7}{'channels':>9}{'pass ms':>9}{'auto ms':>9}{'rerun':>7}")
+    nx = {}
     for label, (sysm, ctrls) in cases.items():
         core = assemble([sysm], [ctrls[0]])
-        t = timed([Member(sysm, c, sc) for c in ctrls], a.repeat)
-        rows.append((label, core.nx, core.ch_kind.size, t))
-    print(f"{a.members} members per batch, {a.t_end:g} s at dt = {a.dt * 1e3:g} ms")
-    print(f"{'case':<32}{'states':>8}{'channels':>10}{'ms/sim':>10}")
-    for label, nx, nv, t in rows:
-        print(f"{label:<32}{nx:>8}{nv:>10}{t * 1e3:>10.3f}")
-    (_, nx0, _, t0), (_, nx1, _, t1) = rows
-    print(f"state ratio {nx1 / nx0:.2f}, time ratio {t1 / t0:.2f} "
-          f"({'<=' if t1 / t0 <= nx1 / nx0 else '>'} linear growth in states); "
-          f"state-squared ratio {(nx1 / nx0) ** 2:.2f}")
-    print("the paper case uses the dense exact exponential (about nx² multiply-adds a step); "
-          "the 3-area case is partitioned per area (about Σ n_area², inter-area coupling as "
-          "explicit channels)")
+        nx[label] = core.nx
+        nsat = int(np.sum(core.ch_kind == CH_SAT))
+        print(f"{label:<33}{core.nx:>7}{core.ch_kind.size:>9}"
+              f"{best[label, 'pass'] / a.members * 1e3:>9.3f}"
+              f"{best[label, 'auto'] / a.members * 1e3:>9.3f}"
+              f"{reruns[label] * 100 if nsat else 0:>6.0f}%")
+    p, lit, big = list(cases)
+    ratio_x = nx[big] / nx[p]
+
+    def verdict(r: float) -> str:
+        return "<=" if r <= ratio_x else ">"
+
+    r_pass = best[big, "pass"] / best[p, "pass"]
+    r_like = best[big, "auto"] / best[lit, "auto"]
+    r_mixed = best[big, "auto"] / best[p, "auto"]
+    print(f"state ratio {ratio_x:.2f} (squared {ratio_x ** 2:.2f})")
+    print(f"one pass, big / paper:                {r_pass:.2f} ({verdict(r_pass)} linear)")
+    print(f"default, big / paper-literal (both rerun): {r_like:.2f} ({verdict(r_like)} linear)")
+    print(f"default, big / paper (only big reruns):   {r_mixed:.2f} ({verdict(r_mixed)} linear)")
 
 
 if __name__ == "__main__":

@@ -29,7 +29,7 @@ def test_exact_part_is_block_diagonal():
     core = assemble([big_system()], [CTRL])
     blocks = state_blocks(core)
     plan = make_plan(partition_core(core, blocks), 0.005)
-    phi = plan.Phi[:, :, 0]
+    phi = plan.dense()[0][:, :, 0]
     assert np.all(phi[blocks[:, None] != blocks[None, :]] == 0.0)
     sizes = np.bincount(blocks)
     assert plan.phi_idx.size == int((sizes**2).sum())  # Σ n_b² instead of n_x²

@@ -220,16 +220,18 @@ def _accumulate(y0, y1, t0, h, k, win_k0, win_k1, band, integ, ymax, ymin, t_las
 
 
 @njit(cache=True, nogil=True)
-def etd2_batch(Phi, G1, G2, phi_ptr, phi_idx, g_ptr, g_idx,
+def etd2_batch(phi_val, g1_val, g2_val, phi_ptr, phi_idx, g_ptr, g_idx,
                z_ptr, z_idx, z_val, ch_kind, ch_zrow, ch_par, ch_order, ch_slope,
                y_ptr, y_idx, y_val, w_plus, w_minus, scen, x0, dt, n_steps,
                win_k0, win_k1, band, store_every, store, xmax, rule_table, fuzzy_mode,
                integ, ymax, ymin, t_last, yfin, active, t_div):
     """Integrate a batch; see the module docstring. All outputs are written in place.
 
-    Shapes: Phi (nx, nx, M), G1/G2 (nx, nu, M) with u = [v; w]; phi_ptr/phi_idx and
-    g_ptr/g_idx list, per row, the columns of Phi and of G1, G2 that are non-zero for some
-    member (the products skip structural zeros, in column order); z_val (nnz_z, M),
+    Φ, Γ1, Γ2 (Γ over u = [v; w]) are stored by row over their structural non-zeros (the
+    entries non-zero for some member): row i of Φ has the columns phi_idx[phi_ptr[i]:
+    phi_ptr[i+1]] with values phi_val[phi_ptr[i]:phi_ptr[i+1], :], shape (nnz_Φ, M), and Γ1,
+    Γ2 share one pattern (g_ptr, g_idx; g1_val/g2_val (nnz_Γ, M)). So a block-diagonal Φ
+    costs, in work and memory, Σ n_b² and not n_x². z_val (nnz_z, M),
     y_val (nnz_y, M), ch_par (nv, 2, M), w_plus/w_minus (n_scen, n_steps + 1, nw),
     scen (M,), x0 (nx, M), store (n_store, ny, M), integ (n_win, ny, 4, M),
     ymax/ymin/t_last/yfin (n_win, ny, M), active (nv, M), t_div (M,).
@@ -289,11 +291,11 @@ def etd2_batch(Phi, G1, G2, phi_ptr, phi_idx, g_ptr, g_idx,
             for p in range(phi_ptr[i], phi_ptr[i + 1]):
                 j = phi_idx[p]
                 for m in range(nm):
-                    sa[i, m] += Phi[i, j, m] * s[j, m]
+                    sa[i, m] += phi_val[p, m] * s[j, m]
             for p in range(g_ptr[i], g_ptr[i + 1]):
                 j = g_idx[p]
                 for m in range(nm):
-                    sa[i, m] += G1[i, j, m] * un[j, m]
+                    sa[i, m] += g1_val[p, m] * un[j, m]
         _load_w(sa, nx, w_minus, scen, k + 1)
         _channels(sa, nx, nw, z_ptr, z_idx, z_val, ch_kind, ch_zrow, ch_par, ch_order, ch_slope,
                   bl_mem, False, rule_table, fuzzy_mode, active, dt, zb, zb2, dl_bp, dl_bm, k + 1)
@@ -303,7 +305,7 @@ def etd2_batch(Phi, G1, G2, phi_ptr, phi_idx, g_ptr, g_idx,
                 j = g_idx[p]
                 src = nx + nw + j if j < nv else nx + (j - nv)
                 for m in range(nm):
-                    sa[i, m] += G2[i, j, m] * (sa[src, m] - un[j, m])
+                    sa[i, m] += g2_val[p, m] * (sa[src, m] - un[j, m])
         # divergence guard: max |x| beyond xmax, or NaN (then the sum is NaN)
         for m in range(nm):
             big[m] = 0.0

@@ -218,11 +218,16 @@ def _sparse_rows(S: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 @dataclass(frozen=True)
 class Plan:
-    """Frozen kernel inputs for one batch (members innermost)."""
+    """Frozen kernel inputs for one batch (members innermost).
 
-    Phi: np.ndarray
-    G1: np.ndarray
-    G2: np.ndarray
+    Φ, Γ1 and Γ2 are kept by row over their structural non-zeros (``phi_ptr``/``phi_idx``,
+    ``g_ptr``/``g_idx``; values ``(nnz, M)``), so memory and work follow the block structure
+    of a partitioned system; :meth:`dense` rebuilds the full matrices.
+    """
+
+    phi_val: np.ndarray
+    g1_val: np.ndarray
+    g2_val: np.ndarray
     z_ptr: np.ndarray
     z_idx: np.ndarray
     z_val: np.ndarray
@@ -241,17 +246,48 @@ class Plan:
     phi_idx: np.ndarray
     g_ptr: np.ndarray
     g_idx: np.ndarray
+    nu: int
+
+    @property
+    def nx(self) -> int:
+        return self.phi_ptr.size - 1
+
+    def dense(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Φ (nx, nx, M), Γ1 and Γ2 (nx, nu, M) as full arrays (zeros off the pattern)."""
+        nx, m = self.nx, self.phi_val.shape[1]
+        phi = np.zeros((nx, nx, m))
+        g1 = np.zeros((nx, self.nu, m))
+        g2 = np.zeros((nx, self.nu, m))
+        rows = np.repeat(np.arange(nx), np.diff(self.phi_ptr))
+        phi[rows, self.phi_idx] = self.phi_val
+        rows = np.repeat(np.arange(nx), np.diff(self.g_ptr))
+        g1[rows, self.g_idx] = self.g1_val
+        g2[rows, self.g_idx] = self.g2_val
+        return phi, g1, g2
+
+    def finite_members(self) -> np.ndarray:
+        """Members whose discretisation is finite everywhere (bool, shape (M,))."""
+        return (np.isfinite(self.phi_val).all(axis=0) & np.isfinite(self.g1_val).all(axis=0)
+                & np.isfinite(self.g2_val).all(axis=0))
+
+    def zero_members(self, bad: np.ndarray) -> None:
+        """Zero Φ, Γ1, Γ2 of the members ``bad`` (in place; the arrays stay contiguous)."""
+        for arr in (self.phi_val, self.g1_val, self.g2_val):
+            arr[:, bad] = 0.0
 
 
-def _pattern(S: np.ndarray, width: int | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Per row, the columns non-zero for some member (ascending); ``width`` folds the columns
-    of side-by-side blocks (G1 | G2) onto one index range."""
+def _pattern(S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per row of a stack (M, r, c), the columns non-zero for some member (ascending)."""
     nz = np.any(S != 0, axis=0)
-    if width is not None:
-        nz = nz.reshape(nz.shape[0], -1, width).any(axis=1)
     ptr = np.zeros(nz.shape[0] + 1, dtype=np.int64)
     ptr[1:] = np.cumsum(nz.sum(axis=1))
     return ptr, np.nonzero(nz)[1].astype(np.int64)
+
+
+def _gather(S: np.ndarray, ptr: np.ndarray, idx: np.ndarray) -> np.ndarray:
+    """The values of a stack (M, r, c) on a row pattern, shape (nnz, M), contiguous."""
+    rows = np.repeat(np.arange(ptr.size - 1), np.diff(ptr))
+    return np.ascontiguousarray(S[:, rows, idx].T)
 
 
 def make_plan(core: LinearCore, dt: float, slopes: dict[int, float] | None = None) -> Plan:
@@ -267,10 +303,12 @@ def make_plan(core: LinearCore, dt: float, slopes: dict[int, float] | None = Non
     z_ptr, z_idx, z_val = _sparse_rows(Sz)
     y_ptr, y_idx, y_val = _sparse_rows(Sy)
     phi_ptr, phi_idx = _pattern(Phi)
-    g_ptr, g_idx = _pattern(np.concatenate([G1, G2], axis=1), width=G1.shape[2])
+    # Γ1 and Γ2 share one pattern: the union of their non-zeros
+    g_ptr, g_idx = _pattern((G1 != 0) | (G2 != 0))
     return Plan(
-        phi_ptr=phi_ptr, phi_idx=phi_idx, g_ptr=g_ptr, g_idx=g_idx,
-        Phi=inner(Phi), G1=inner(G1), G2=inner(G2),
+        phi_ptr=phi_ptr, phi_idx=phi_idx, g_ptr=g_ptr, g_idx=g_idx, nu=Bu.shape[2],
+        phi_val=_gather(Phi, phi_ptr, phi_idx), g1_val=_gather(G1, g_ptr, g_idx),
+        g2_val=_gather(G2, g_ptr, g_idx),
         z_ptr=z_ptr, z_idx=z_idx, z_val=z_val, y_ptr=y_ptr, y_idx=y_idx, y_val=y_val,
         ch_kind=core.ch_kind, ch_zrow=core.ch_zrow, ch_par=inner(_kernel_par(core, dt)),
         ch_order=core.ch_order, ch_slope=sl, rule_table=core.rule_table,

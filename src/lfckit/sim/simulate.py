@@ -237,11 +237,9 @@ def _run_batch(members, systems, ctrls, windows, settling_band, store, decimate,
             plan = make_plan(kcore, dt, slopes)
         # a member whose discretisation overflowed (absurd parameters) is marked diverged at
         # t = 0 and integrated as zeros, so its neighbours in the batch are unaffected
-        bad = ~(np.isfinite(plan.Phi).all(axis=(0, 1)) & np.isfinite(plan.G1).all(axis=(0, 1))
-                & np.isfinite(plan.G2).all(axis=(0, 1)))
+        bad = ~plan.finite_members()
         if bad.any():
-            for arr in (plan.Phi, plan.G1, plan.G2):
-                arr[..., bad] = 0.0
+            plan.zero_members(bad)
         k = len(members_idx)
         out = dict(
             store=np.zeros((n_store, ny, k)), integ=np.zeros((nwin, ny, 4, k)),
@@ -261,8 +259,8 @@ def _run_batch(members, systems, ctrls, windows, settling_band, store, decimate,
                 return np.ascontiguousarray(a[..., sel])
 
             o = {key: ch(v, np.arange(c0, c0 + len(sel))) for key, v in out.items()}
-            etd2_batch(ch(plan.Phi), ch(plan.G1), ch(plan.G2), plan.phi_ptr, plan.phi_idx,
-                       plan.g_ptr, plan.g_idx, plan.z_ptr, plan.z_idx,
+            etd2_batch(ch(plan.phi_val), ch(plan.g1_val), ch(plan.g2_val), plan.phi_ptr,
+                       plan.phi_idx, plan.g_ptr, plan.g_idx, plan.z_ptr, plan.z_idx,
                        ch(plan.z_val), plan.ch_kind, plan.ch_zrow, ch(plan.ch_par),
                        plan.ch_order, plan.ch_slope, plan.y_ptr, plan.y_idx, ch(plan.y_val),
                        w_plus, w_minus, scen[sel].copy(), ch(x0), dt, n_steps, win_k0,
