@@ -25,15 +25,13 @@ def _floats(text: str, name: str) -> list[float]:
 
 def _plant(args: argparse.Namespace, area: int) -> Any:
     import lfckit
-    from lfckit.cdm import area_plant_polynomials
+    from lfckit.cdm import area_plant
 
     case = lfckit.load_case(args.case)
     sysm = case.system
     if not 1 <= area <= sysm.n_areas:
         raise ConfigError(f"--area {area}: the system has {sysm.n_areas} area(s)")
-    a = sysm.areas[area - 1]
-    return case, area_plant_polynomials(D=a.D, M=a.M, R=a.R, B=a.B, Tg=a.Tg, Tt=a.Tt,
-                                         sum_T=sysm.sum_T(area))
+    return case, area_plant(sysm, area)
 
 
 def _diagram(p: Any, path: str, label: str) -> None:
@@ -62,7 +60,9 @@ def _cmd_design(args: argparse.Namespace) -> int:
         if args.mode == "paper":
             d = paper_cdm_opt_design(pp.num, pp.den, args.tau, gamma, kb0[area - 1])
         else:
-            deg = len(gamma) - 1 if args.deg_ac is None else args.deg_ac
+            # default: the structure whose Ac·D + Bc·N has the target's degree len(γ) + 1
+            deg = (max(len(gamma) + 1 - (pp.den.size - 1), 1) if args.deg_ac is None
+                   else args.deg_ac)
             d = cdm_design(pp.num, pp.den, deg_ac=deg, deg_bc=args.deg_bc or deg,
                            integral=True, kb0=kb0[area - 1], tau=args.tau, gamma=gamma,
                            a0=kb0[area - 1] * float(pp.num[-1]), mode=args.mode)
@@ -160,8 +160,10 @@ def register(sub: Any) -> None:
     d.add_argument("--kb0", required=True, help="Bc(0) per area (one value or one per area)")
     d.add_argument("--mode", choices=["paper", "exact", "lstsq"], default="paper",
                    help="paper: rows s0,s1,s3,s5,s6 (Table 2); exact: square Sylvester solve")
-    d.add_argument("--deg-ac", type=int, default=None, help="degree of Ac (exact/lstsq)")
-    d.add_argument("--deg-bc", type=int, default=None, help="degree of Bc (exact/lstsq)")
+    d.add_argument("--deg-ac", type=int, default=None,
+                   help="degree of Ac (exact/lstsq; default len(gamma) + 1 - deg D)")
+    d.add_argument("--deg-bc", type=int, default=None,
+                   help="degree of Bc (exact/lstsq; default deg Ac)")
     d.add_argument("--area", type=int, default=None, help="only this area")
     d.add_argument("--json", action="store_true")
     d.add_argument("--diagram", metavar="FILE.png", help="write the coefficient diagram(s)")

@@ -99,3 +99,87 @@ def test_keyword_only_and_unknown_keywords():
         area_plant_polynomials(0.015, 0.1667, 3.0, 0.35, 0.08, 0.4, 0.2)  # type: ignore[misc]
     with pytest.raises(TypeError):
         area_plant_polynomials(B=0.35, H=0.1, **AREA1)  # type: ignore[call-arg]
+
+
+# ---------------------------------------------------------------------------------------
+# area_plant: any units
+# ---------------------------------------------------------------------------------------
+
+
+def _freq(num, den, s):
+    return np.polyval(num, s) / np.polyval(den, s)
+
+
+def _thg_units():
+    from lfckit.system.presets import thermal_hydro_gas_two_area
+
+    return thermal_hydro_gas_two_area().areas[0].units
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_area_plant_of_one_thermal_unit_is_the_paper_formula(seed):
+    from lfckit.cdm import area_plant
+    from lfckit.system import Area, System, TieLine
+
+    rng = np.random.default_rng(seed)
+    kw = dict(D=rng.uniform(0.005, 0.05), M=rng.uniform(0.05, 0.5), R=rng.uniform(1.5, 4),
+              Tg=rng.uniform(0.05, 0.3), Tt=rng.uniform(0.2, 0.6))
+    s = System(areas=[Area(**kw), Area(**kw)], tie_lines=[TieLine(between=(1, 2), T=0.2)])
+    got = area_plant(s, 1)
+    ref = area_plant_polynomials(**kw, B=s.areas[0].B, sum_T=0.2)
+    np.testing.assert_allclose(got.num, ref.num, rtol=1e-14)
+    np.testing.assert_allclose(got.den, ref.den, rtol=1e-14, atol=1e-17)
+
+
+def test_area_plant_of_an_isolated_multi_unit_area_equals_the_linearised_model():
+    """With no tie-line the paper's neglect is vacuous: N/D must be the exact transfer
+    ΔPc → ACE of the assembled model (an independent path: state space, not polynomials)."""
+    from lfckit.analysis import plant
+    from lfckit.cdm import area_plant
+    from lfckit.system import Area, System
+
+    s = System(areas=[Area(Kps=68.9566, Tps=11.49, B=0.4312, units=_thg_units())],
+               tie_lines=[])
+    pp = area_plant(s, 1)
+    m = plant(s).select(inputs=["pc1"], outputs=["ace1"])
+    for w in (1e-3, 0.05, 0.3, 1.0, 4.0, 30.0):
+        jw = 1j * w
+        ss = (m.C @ np.linalg.solve(jw * np.eye(m.n_states) - m.A, m.B) + m.D)[0, 0]
+        assert _freq(pp.num, pp.den, jw) == pytest.approx(ss, rel=1e-9), w
+
+
+def test_area_plant_of_an_interconnected_area_from_the_unit_blocks():
+    """Evaluate (B + 2πΣT/s)·Σα_j G_j/(Ms + D + Σ G_j/R_j) in complex arithmetic, block by
+    block, and compare with N/D; the shared 0.2 s lag of the hydro servomotor and the gas
+    compressor discharge must cancel (N, D coprime, deg D = 11 not 12)."""
+    from lfckit.cdm import area_plant
+    from lfckit.system.presets import thermal_hydro_gas_two_area
+
+    s = thermal_hydro_gas_two_area()
+    a = s.areas[0]
+    pp = area_plant(s, 1)
+    assert pp.den.size - 1 == 11 and pp.num.size - 1 == 9
+    rn, rd = np.roots(pp.num), np.roots(pp.den)
+    assert min(abs(x - y) for x in rn for y in rd) > 1e-3
+
+    def g(u, sv):
+        out = 1.0
+        for _, n1, n0, d1, d0 in u.blocks():
+            out *= (n1 * sv + n0) / (d1 * sv + d0)
+        return out
+
+    for w in (1e-3, 0.05, 0.3, 1.0, 4.0, 30.0):
+        sv = 1j * w
+        gen = sum(u.alpha * g(u, sv) for u in a.units)
+        fb = sum(g(u, sv) / u.R for u in a.units)
+        ref = (a.B + 2 * np.pi * s.sum_T(1) / sv) * gen / (a.M * sv + a.D + fb)
+        assert _freq(pp.num, pp.den, sv) == pytest.approx(ref, rel=1e-9), w
+
+
+def test_area_plant_rejects_an_unknown_area():
+    from lfckit.cdm import area_plant
+    from lfckit.errors import ConfigError
+    from lfckit.system.presets import paper_two_area
+
+    with pytest.raises(ConfigError, match="area 3"):
+        area_plant(paper_two_area(), 3)

@@ -40,3 +40,68 @@ def test_cdm_blocks_equal_cdm_state_space():
             np.testing.assert_allclose(b, B[:, 0], rtol=1e-15)
             np.testing.assert_allclose(cc, C[0], rtol=1e-15)
             assert d == pytest.approx(D[0, 0], rel=1e-15)
+
+
+def test_exact_design_places_every_coefficient_of_the_target():
+    from lfckit import simulate
+    from lfckit.cdm import area_plant, target_polynomial
+    from lfckit.control.spec import CDMController
+    from lfckit.sim import LoadStep, Scenario
+    from lfckit.sim._cdm_bridge import design_cdm_controller
+    from lfckit.system.presets import paper_two_area
+
+    s = paper_two_area(grc=None)
+    gamma = [2.5, 2, 2, 2, 2, 2, 2]  # deg Ac = deg Bc = 4, P of degree 8
+    c = design_cdm_controller(s, CDMController(tau=2.0, gamma=gamma, kb0=0.5, design="exact"))
+    for i in (1, 2):
+        pp = area_plant(s, i)
+        assert len(c.ac[i - 1]) == len(c.bc[i - 1]) == 5 and c.ac[i - 1][-1] == 0.0
+        got = np.polyadd(np.polymul(c.ac[i - 1], pp.den), np.polymul(c.bc[i - 1], pp.num))
+        want = target_polynomial(0.5 * pp.num[-1], 2.0, gamma)
+        np.testing.assert_allclose(got, want, rtol=1e-9)
+    # integral action in a stable loop (the design neglects the tie-line feedback; at τ = 2 s
+    # the two-area loop stays stable): Δf and ΔPtie return to zero
+    r = simulate(s, c, Scenario(t_end=120.0, dt=0.002, loads=[LoadStep(area=1, size=0.01)]))
+    y = r.to_pandas()
+    for sig in ("df1", "df2", "dptie1"):
+        assert abs(y[sig].iloc[-1]) < 1e-5, sig
+        assert abs(y[sig]).max() > 1e-4, sig  # it did respond
+
+
+@pytest.mark.parametrize(("design", "gamma", "match"), [
+    ("exact", [2.5, 2, 2, 2, 2], "needs 7 stability indices gamma, got 5"),
+])
+def test_design_errors_on_the_paper_plant(design, gamma, match):
+    from lfckit.control.spec import CDMController
+    from lfckit.errors import DesignError
+    from lfckit.sim._cdm_bridge import design_cdm_controller
+    from lfckit.system.presets import paper_two_area
+
+    with pytest.raises(DesignError, match=match):
+        design_cdm_controller(paper_two_area(),
+                              CDMController(tau=1.0, gamma=gamma, kb0=0.5, design=design))
+
+
+def test_multi_unit_areas_get_a_clear_design_error():
+    from lfckit.control.spec import CDMController
+    from lfckit.errors import DesignError
+    from lfckit.sim._cdm_bridge import design_cdm_controller
+    from lfckit.system.presets import thermal_hydro_gas_two_area
+
+    s = thermal_hydro_gas_two_area()
+    with pytest.raises(DesignError, match=r"reheat, hydro, gas.*degree 11.*21 stability"):
+        design_cdm_controller(s, CDMController(tau=1.0, gamma=[2.5, 2, 2, 2, 2], kb0=0.5))
+    with pytest.raises(DesignError, match=r"numerically out of reach.*span \d+ decades"):
+        design_cdm_controller(s, CDMController(tau=1.0, gamma=[2.5] + [2.0] * 20, kb0=0.5,
+                                               design="exact"))
+
+
+def test_exact_toolkit_design_refuses_a_short_target():
+    from lfckit.cdm import area_plant_polynomials, cdm_design
+    from lfckit.errors import DesignError
+
+    pp = area_plant_polynomials(D=0.015, M=0.1667, R=3.0, B=0.015 + 1 / 3, Tg=0.08, Tt=0.4,
+                                sum_T=0.2)
+    with pytest.raises(DesignError, match=r"degree 6.*expected degree 8.*7 stability"):
+        cdm_design(pp.num, pp.den, deg_ac=4, deg_bc=4, integral=True, kb0=0.5, tau=1.0,
+                   gamma=[2.5, 2, 2, 2, 2])

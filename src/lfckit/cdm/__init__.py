@@ -37,7 +37,7 @@ from lfckit.cdm.indices import (
     stability_limits,
     target_polynomial,
 )
-from lfckit.cdm.plant import PlantPolynomials, area_plant_polynomials
+from lfckit.cdm.plant import PlantPolynomials, area_plant, area_plant_polynomials
 from lfckit.cdm.presets import paper_printed_polynomials, table2_cdm_opt, table2_cdm_ref26
 
 __all__ = [
@@ -47,6 +47,7 @@ __all__ = [
     "FilteredPid",
     "LipatovVerdict",
     "PlantPolynomials",
+    "area_plant",
     "area_plant_polynomials",
     "as_filtered_pid",
     "cdm_design",

@@ -563,6 +563,15 @@ def cdm_design(
             "coefficient in a constant Ac); hint: use deg_ac >= 1 or integral=False"
         )
     tgt = _resolve_target(n, target, tau, gamma, a0, kb0)
+    deg_p = max(p + d.size - 1, q + n.size - 1)
+    if mode == "exact" and tgt.size - 1 < deg_p:
+        need = f"; {deg_p - 1} stability indices" if target is None else ""
+        raise DesignError(
+            f"received a target of degree {tgt.size - 1} for deg Ac = {p}, deg Bc = {q} and "
+            f"deg D = {d.size - 1}, expected degree {deg_p} = deg(Ac·D + Bc·N) (a shorter "
+            f"target forces the leading coefficients of Ac to zero: an improper controller)"
+            f"; hint: a target of degree {deg_p}{need}, or lower deg_ac"
+        )
     sys_ = _build_system(n, d, p, q, integral, None if kb0 is None else float(kb0), tgt)
     n_eq, n_unk = sys_.matrix.shape
     empty = _empty_rows(sys_)

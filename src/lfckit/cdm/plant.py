@@ -15,14 +15,17 @@ checked against the Table 1 parameters by ``tests/cdm/test_plant.py``:
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
 
 from lfckit.errors import ConfigError
 
-__all__ = ["PlantPolynomials", "area_plant_polynomials"]
+if TYPE_CHECKING:
+    from lfckit.system.spec import System
+
+__all__ = ["PlantPolynomials", "area_plant", "area_plant_polynomials"]
 
 FloatArray = NDArray[np.float64]
 
@@ -112,3 +115,97 @@ def area_plant_polynomials(
     inner = np.polyadd(inner, [1.0 / r])
     den = np.append(inner, 0.0)
     return PlantPolynomials(np.ascontiguousarray(num), np.ascontiguousarray(den, dtype=float))
+
+
+def area_plant(system: System, area: int) -> PlantPolynomials:
+    r"""Plant polynomials N(s), D(s) of one area of a system, any units (generalises
+    :func:`area_plant_polynomials` to several units of any type).
+
+    Parameters
+    ----------
+    system : System
+        The (nominal) system.
+    area : int
+        The area, numbered from 1.
+
+    Returns
+    -------
+    PlantPolynomials
+        ``num``, ``den`` in descending powers; deg D = 2 + deg lcm(d_j).
+
+    Notes
+    -----
+    With the units' governor-to-ΔPm transfer functions :math:`G_j = n_j/d_j` (GDB and GRC
+    removed, :meth:`~lfckit.system.units.ThermalUnit.transfer_function`), participation
+    factors :math:`\alpha_j` and droops :math:`R_j`, and under the paper's assumption (the
+    tie-line power is counted in the ACE but its feedback into the swing equation is
+    neglected):
+
+    .. math::
+        \frac{ACE}{\Delta P_c} = \frac{B s + 2\pi \sum T}{s}\,
+        \frac{\sum_j \alpha_j G_j}{M s + D + \sum_j G_j / R_j}
+        = \frac{N(s)}{D(s)},
+
+    .. math::
+        N = (B s + 2\pi \textstyle\sum T) \sum_j \alpha_j n_j \frac{L}{d_j}, \qquad
+        D = s \Bigl[(M s + D) L + \sum_j \frac{n_j}{R_j} \frac{L}{d_j}\Bigr],
+
+    with :math:`L` the least common multiple of the :math:`d_j` (each a product of
+    first-order lags :math:`T s + 1`), so that a time constant shared by two units cancels
+    and N, D stay coprime.
+
+    For one non-reheat thermal unit this is exactly :func:`area_plant_polynomials`. A
+    communication delay of the area's control signal is not part of N/D (the design is on the
+    delay-free plant; :func:`lfckit.analysis.plant` has its Padé form).
+    """
+    if not 1 <= area <= system.n_areas:
+        raise ConfigError(f"received area {area}, expected 1 … {system.n_areas}", field="area")
+    a = system.areas[area - 1]
+    units = a.unit_list
+    # each unit's denominator as first-order factors (T s + 1) with its gain; the common
+    # denominator is their least common multiple, so that units sharing a time constant
+    # (e.g. a hydro servomotor and a gas compressor-discharge lag of 0.2 s) leave no
+    # cancelling pole-zero pair in N/D
+    facs: list[list[float]] = []
+    nums: list[FloatArray] = []
+    for u in units:
+        n = np.ones(1)
+        taus = []
+        for _, n1, n0, d1, d0 in u.blocks():
+            n = np.polymul(n, [n1 / d0, n0 / d0])
+            taus.append(d1 / d0)
+        facs.append(taus)
+        nums.append(n)
+    lcm: list[float] = []
+    for taus in facs:
+        pool = list(lcm)
+        for t in taus:
+            if t in pool:
+                pool.remove(t)
+            else:
+                lcm.append(t)
+
+    def poly_of(taus: list[float]) -> FloatArray:
+        out = np.ones(1)
+        for t in taus:
+            out = np.polymul(out, [t, 1.0])
+        return out
+
+    def rest(j: int) -> FloatArray:  # lcm / d_j
+        left = list(lcm)
+        for t in facs[j]:
+            left.remove(t)
+        return poly_of(left)
+
+    gen = np.zeros(1)
+    droop = np.zeros(1)
+    for j, u in enumerate(units):
+        nr = np.polymul(nums[j], rest(j))
+        gen = np.polyadd(gen, u.alpha * nr)
+        droop = np.polyadd(droop, nr / u.R)
+    num = np.polymul([a.B, 2.0 * math.pi * system.sum_T(area)], gen)
+    inner = np.polyadd(np.polymul([a.M, a.D], poly_of(lcm)), droop)
+    den = np.append(inner, 0.0)
+    num = np.trim_zeros(num, "f") if np.any(num != 0.0) else np.zeros(1)
+    return PlantPolynomials(np.ascontiguousarray(num, dtype=float),
+                            np.ascontiguousarray(den, dtype=float))

@@ -140,8 +140,12 @@ class CDMController(_Base):
     kb0 : float or list of float
         Bc(0) per area.
     design : {"paper", "exact"}
-        How (τ, γ, K_B0) become Ac, Bc: ``paper`` solves the rows s⁰, s¹, s³, s⁵, s⁶ of
-        Ac·D + Bc·N = P_target (the reading that recovers the paper's Table 2).
+        How (τ, γ, K_B0) become Ac, Bc on each area's plant (:func:`lfckit.cdm.area_plant`):
+        ``paper`` solves the rows s⁰, s¹, s³, s⁵, s⁶ of Ac·D + Bc·N = P_target (the reading
+        that recovers the paper's Table 2; one non-reheat unit per area, 5 γ); ``exact``
+        places every coefficient with deg Ac = deg Bc = m, the smallest square structure
+        (m = 4 and 7 γ for the paper's plant). See
+        :func:`lfckit.sim._cdm_bridge.design_cdm_controller`.
     """
 
     type: Literal["cdm"] = "cdm"

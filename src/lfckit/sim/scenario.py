@@ -355,14 +355,26 @@ LoadSpec = Annotated[LoadStep | LoadSine | LoadRandom | LoadSeries | WindPower |
 AREA_PARAMS = ("D", "M", "R", "B", "Tg", "Tt")
 
 
+#: parameters of the units (``unit = j`` selects one unit of a multi-unit area)
+UNIT_PARAMS = ("R", "Tg", "Tt", "Kr", "Tr", "Rt", "Tw", "X", "Y", "b", "c", "T_F", "T_CR",
+               "T_CD")
+
+
 class ParameterChange(BaseModel):
-    """Change an area parameter for the whole run (Cases 5 and 6 of the paper).
+    """Change an area or unit parameter for the whole run (Cases 5 and 6 of the paper).
 
     Parameters
     ----------
-    param : {"D", "M", "R", "B", "Tg", "Tt"}
+    param : str
+        An area parameter ``D``, ``M``, ``B``, or a unit parameter: ``R``, ``Tg``, ``Tt``
+        (thermal and reheat; ``Tg`` also hydro), ``Kr``, ``Tr`` (reheat; ``Tr`` also hydro's
+        reset time), ``Rt``, ``Tw`` (hydro), ``X``, ``Y``, ``b``, ``c``, ``T_F``, ``T_CR``,
+        ``T_CD`` (gas). Units as in :mod:`lfckit.system.units`.
     area : int, optional
         Area number; omitted = every area.
+    unit : int, optional
+        For a unit parameter of an area with several ``units``: the unit, numbered from 1
+        in the area's list. Omitted = every unit of the area that has the parameter.
     scale : float, optional
         Multiply the parameter.
     set : float, optional
@@ -370,8 +382,10 @@ class ParameterChange(BaseModel):
     """
 
     model_config = _FROZEN
-    param: Literal["D", "M", "R", "B", "Tg", "Tt"]
+    param: Literal["D", "M", "B", "R", "Tg", "Tt", "Kr", "Tr", "Rt", "Tw", "X", "Y", "b", "c",
+                   "T_F", "T_CR", "T_CD"]
     area: AreaNo | None = None
+    unit: AreaNo | None = None
     scale: Positive | None = None
     set: Positive | None = None
 
@@ -379,6 +393,9 @@ class ParameterChange(BaseModel):
     def _check(self) -> Self:
         if (self.scale is None) == (self.set is None):
             raise ValueError("a parameter change needs exactly one of 'scale' or 'set'")
+        if self.unit is not None and self.param not in UNIT_PARAMS:
+            raise ValueError(f"'{self.param}' is a parameter of the area, not of a unit; "
+                             "remove 'unit'")
         return self
 
 

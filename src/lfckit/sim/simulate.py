@@ -9,6 +9,7 @@ from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -18,7 +19,7 @@ from lfckit.sim.assemble import CH_SAT, CHANNEL_NAMES, assemble, structure_key
 from lfckit.sim.kernel import etd2_batch
 from lfckit.sim.plan import make_plan, partition_core, state_blocks
 from lfckit.sim.result import SimulationResult
-from lfckit.sim.scenario import Scenario, load_grid
+from lfckit.sim.scenario import UNIT_PARAMS, Scenario, load_grid
 from lfckit.system.spec import System
 
 __all__ = ["Member", "apply_changes", "simulate_members"]
@@ -72,19 +73,65 @@ class Member:
 
 
 def apply_changes(system: System, scenario: Scenario) -> System:
-    """The system with the scenario's parameter changes applied."""
+    """The system with the scenario's parameter changes applied.
+
+    An area parameter (D, M, B) changes the area. A unit parameter changes the area's
+    implicit thermal unit (R, Tg, Tt of an area without ``units``), or, in an area with
+    ``units``, the unit ``unit`` (or every unit that has the parameter). ``B`` keeps its value
+    when ``D`` or ``R`` change (it is a controller setting).
+    """
     for k, ch in enumerate(scenario.changes):
+        where = f"scenario.changes[{k + 1}]"
         areas = range(1, system.n_areas + 1) if ch.area is None else [ch.area]
         for a in areas:
             if a > system.n_areas:
                 raise ConfigError(
                     f"refers to area {a}, but the system has {system.n_areas} area(s)",
-                    field=f"scenario.changes[{k + 1}].area",
+                    field=f"{where}.area",
                 )
-            old = getattr(system.areas[a - 1], ch.param)
-            new = old * ch.scale if ch.scale is not None else ch.set
-            system = system.with_area(a, **{ch.param: new})
+            area = system.areas[a - 1]
+            if area.units is None or ch.param not in UNIT_PARAMS:
+                if ch.unit is not None and ch.unit != 1:
+                    raise ConfigError(
+                        f"area {a} has one (implicit) unit, got unit = {ch.unit}",
+                        field=f"{where}.unit",
+                    )
+                old = getattr(area, ch.param, None)
+                if old is None:
+                    raise ConfigError(f"area {a} has no parameter '{ch.param}'",
+                                      field=f"{where}.param")
+                new = old * ch.scale if ch.scale is not None else ch.set
+                system = system.with_area(a, **{ch.param: new})
+                continue
+            system = _change_units(system, a, ch, where)
     return system
+
+
+def _change_units(system: System, a: int, ch: Any, where: str) -> System:
+    units = list(system.areas[a - 1].units or [])
+    if ch.unit is not None and ch.unit > len(units):
+        raise ConfigError(f"area {a} has {len(units)} unit(s), got unit = {ch.unit}",
+                          field=f"{where}.unit")
+    picked = [ch.unit - 1] if ch.unit is not None else [
+        j for j, u in enumerate(units) if ch.param in type(u).model_fields]
+    if not picked or ch.param not in type(units[picked[0]]).model_fields:
+        u = units[picked[0]] if picked else None
+        has = ", ".join(sorted({u.type for u in units}))
+        raise ConfigError(
+            (f"unit {ch.unit} of area {a} ({u.type}) has no parameter '{ch.param}'"
+             if u is not None else
+             f"no unit of area {a} ({has}) has the parameter '{ch.param}'"),
+            field=f"{where}.param",
+        )
+    for j in picked:
+        old = getattr(units[j], ch.param)
+        new = old * ch.scale if ch.scale is not None else ch.set
+        try:
+            units[j] = type(units[j]).model_validate({**units[j].model_dump(), ch.param: new})
+        except ValueError as exc:  # pydantic's ValidationError is a ValueError
+            raise ConfigError(f"area {a}, unit {j + 1}: {ch.param} = {new:g} is not valid: "
+                              f"{exc}", field=f"{where}.param") from None
+    return system.with_area(a, units=units)
 
 
 @dataclass
