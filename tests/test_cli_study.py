@@ -110,3 +110,54 @@ def test_bad_study_file(tmp_path, capsys):
     assert main(["study", str(study), "--out", str(tmp_path / "x")]) == 2
     err = capsys.readouterr().err
     assert "study.runs" in err and len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="POSIX processes")
+def test_study_on_an_external_dask_scheduler_equals_serial(tmp_path, capsys):
+    """A scheduler and a worker started as separate processes with Dask's own CLI (as on a
+    cluster), `lfckit study --scheduler ADDRESS`, half the runs killed and resumed on the
+    same cluster: the table equals the serial one bit for bit."""
+    pytest.importorskip("distributed")
+    import json as _json
+
+    study = _write(tmp_path)
+    assert main(["study", str(study), "--out", str(tmp_path / "serial"), "--workers", "1"]) == 0
+    sched_file = tmp_path / "scheduler.json"
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    dask = [sys.executable, "-m", "distributed.cli.dask_scheduler"]
+    procs = [subprocess.Popen([*dask, "--scheduler-file", str(sched_file), "--port", "0",
+                               "--dashboard-address", ":0", "--no-show"],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)]
+    try:
+        t0 = time.monotonic()
+        while not sched_file.exists() and time.monotonic() - t0 < 60:
+            time.sleep(0.2)
+        assert sched_file.exists(), "the Dask scheduler did not start"
+        address = _json.loads(sched_file.read_text())["address"]
+        procs.append(subprocess.Popen(
+            [sys.executable, "-m", "distributed.cli.dask_worker", address, "--nworkers", "2",
+             "--nthreads", "1", "--no-dashboard", "--local-directory", str(tmp_path / "w")],
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env))
+        out = tmp_path / "dask"
+        assert main(["study", str(study), "--out", str(out), "--scheduler", address]) == 0
+        # drop half of the run files, resume on the cluster: only those are recomputed
+        runs = sorted((out / "runs").glob("*/*.json"))
+        assert len(runs) == 6
+        for p in runs[::2]:
+            p.unlink()
+        (out / "COMPLETE").unlink()
+        assert main(["study", str(study), "--out", str(out), "--scheduler", address,
+                     "--resume"]) == 0
+    finally:
+        for p in procs[::-1]:
+            p.terminate()
+        for p in procs[::-1]:
+            try:
+                p.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                p.kill()
+    capsys.readouterr()
+    pd.testing.assert_frame_equal(_table(tmp_path / "serial"), _table(out), check_exact=True)
+    assert (out / "COMPLETE").exists()
+    pids = {_json.loads(p.read_text())["worker"]["pid"] for p in (out / "runs").glob("*/*.json")}
+    assert os.getpid() not in pids and len(pids) >= 1
