@@ -45,12 +45,23 @@ def big_system() -> System:
     return System(areas=areas, tie_lines=tls)
 
 
+def ring_system(n: int) -> System:
+    """``n`` areas like :func:`big_system` in a ring of tie-lines."""
+    units = thermal_hydro_gas_two_area(nonlinear=True).areas[0].units
+    areas = [Area(Kps=68.9566, Tps=11.49, B=0.4312, units=units, name=f"area {i}")
+             for i in range(1, n + 1)]
+    tls = [TieLine(between=(i, i % n + 1), Ks=0.0433) for i in range(1, n + 1)]
+    return System(areas=areas, tie_lines=tls)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--members", type=int, default=64, help="batch size (default 64)")
     ap.add_argument("--dt", type=float, default=0.005, help="step, s (default 5 ms)")
     ap.add_argument("--t-end", type=float, default=60.0, help="horizon, s (default 60)")
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--rings", type=int, nargs="*", default=[5, 8],
+                    help="also time rings of this many such areas, one pass (default 5 8)")
     a = ap.parse_args()
     sc = Scenario(t_end=a.t_end, dt=a.dt, loads=[LoadStep(area=1, size=0.01, at=1.0)])
     pid = [PIDController(kp=[3.88 + 0.01 * k, 4.44], ki=[8.99, 8.15], kd=[2.91, 1.07])
@@ -94,6 +105,9 @@ def main() -> None:
     def verdict(r: float) -> str:
         return "<=" if r <= ratio_x else ">"
 
+    def verdict_n(r: float, x: float) -> str:
+        return "<=" if r <= x else ">"
+
     r_pass = best[big, "pass"] / best[p, "pass"]
     r_like = best[big, "auto"] / best[lit, "auto"]
     r_mixed = best[big, "auto"] / best[p, "auto"]
@@ -101,6 +115,21 @@ def main() -> None:
     print(f"one pass, big / paper:                {r_pass:.2f} ({verdict(r_pass)} linear)")
     print(f"default, big / paper-literal (both rerun): {r_like:.2f} ({verdict(r_like)} linear)")
     print(f"default, big / paper (only big reruns):   {r_mixed:.2f} ({verdict(r_mixed)} linear)")
+    for n in a.rings:
+        sysm = ring_system(n)
+        ctrls = [PIController(kp=[0.02 + 1e-4 * k] * n, ki=[0.2] * n) for k in range(a.members)]
+        ms = [Member(sysm, c, sc) for c in ctrls]
+        simulate_members(ms[:1], store=False, slopes=None)
+        t = float("inf")
+        for _ in range(a.repeat):
+            t0 = time.perf_counter()
+            simulate_members(ms, store=False, slopes=None)
+            t = min(t, time.perf_counter() - t0)
+        nxr = assemble([sysm], [ctrls[0]]).nx
+        r = t / best[p, "pass"]
+        print(f"ring of {n} such areas ({nxr} states): one pass {t / a.members * 1e3:.3f} ms, "
+              f"{r:.2f}x the paper case for {nxr / nx[p]:.2f}x the states "
+              f"({verdict_n(r, nxr / nx[p])} linear)")
 
 
 if __name__ == "__main__":
