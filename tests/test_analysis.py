@@ -182,3 +182,20 @@ def test_analyze_command_json_and_plot(tmp_path, capsys):
     assert args.func(args) == 0
     text = capsys.readouterr().out
     assert "damping" in text and "stable" in text
+
+
+def test_repeated_real_modes_are_reported_real():
+    """The hydro servomotor and the gas compressor discharge share 0.2 s: the eigenvalue −5
+    is repeated, and LAPACK returns it with a rounding-level imaginary part."""
+    from lfckit.analysis import linearize, modal_analysis
+    from lfckit.control.spec import IController
+    from lfckit.system.presets import thermal_hydro_gas_two_area
+
+    # with the 50 ms delay's Padé states LAPACK returns −5 ± 3e-15j (checked)
+    modes = modal_analysis(linearize(thermal_hydro_gas_two_area(delay=0.05),
+                                     IController(ki=[0.25, 0.25])))
+    lam = modes.eigenvalues
+    near5 = lam[np.abs(lam + 5.0) < 1e-6]
+    assert near5.size >= 2 and np.all(near5.imag == 0.0)
+    assert np.all((lam.imag == 0.0) | (np.abs(lam.imag) > 1e-6))
+    assert np.all(modes.frequency_hz[np.abs(lam + 5.0) < 1e-6] == 0.0)

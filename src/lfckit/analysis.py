@@ -412,6 +412,10 @@ class ModalAnalysis:
 def modal_analysis(model: LinearModel) -> ModalAnalysis:
     """Eigenvalues, damping ratios, frequencies and participation factors of ``model.A``."""
     lam, phi = np.linalg.eig(model.A)
+    # a repeated real eigenvalue (two units sharing a time constant) comes back as a pair
+    # with a rounding-level imaginary part: report it as real
+    tiny = np.abs(lam.imag) <= 1e-9 * np.maximum(1.0, np.abs(lam))
+    lam = np.where(tiny, lam.real + 0j, lam)
     order = np.lexsort((-np.abs(lam.imag), -lam.real))
     lam, phi = lam[order], phi[:, order]
     psi = np.linalg.inv(phi)  # rows: left eigenvectors with psi_i phi_i = 1
