@@ -12,18 +12,21 @@ from pydantic import ValidationError
 
 from lfckit.case import Case, controller_from_dict, pydantic_error
 from lfckit.errors import ConfigError
-from lfckit.sim.scenario import AREA_PARAMS
+from lfckit.sim.scenario import AREA_PARAMS, UNIT_PARAMS, ParameterChange, Scenario
+from lfckit.sim.simulate import apply_changes
 
 __all__ = ["apply_parameters", "read_sweep", "run_sweep"]
 
-_COL = re.compile(r"^([A-Za-z_]+?)(\d+)$")
+_COL = re.compile(r"^([A-Za-z_]+?)(\d+)(?:\.(\d+))?$")
 
 
 def apply_parameters(case: Case, values: dict[str, float], *, source: str | None = None) -> Case:
     """A copy of ``case`` with per-area parameters set, e.g. ``{"kp1": 3.9, "Tg2": 0.07}``.
 
     Controller parameters are the controller's per-area lists (``kp``, ``ki``, ``kd``, ``ke``,
-    ``kde``, ``kpi``, ``kpd``, ``kb0`` …); system parameters are ``D, M, R, B, Tg, Tt``.
+    ``kde``, ``kpi``, ``kpd``, ``kb0`` …); system parameters are ``D, M, R, B, Tg, Tt``, and in
+    an area with several units any unit parameter (``Tw1`` = Tw of every unit of area 1 that
+    has it, ``Tw1.2`` = of its unit 2; see :class:`lfckit.sim.scenario.ParameterChange`).
     """
     n = case.system.n_areas
     ctrl = case.controller
@@ -36,15 +39,32 @@ def apply_parameters(case: Case, values: dict[str, float], *, source: str | None
         m = _COL.match(name)
         if not m:
             raise ConfigError(
-                f"column {name!r} must be a parameter name followed by an area number, e.g. kp1",
+                f"column {name!r} must be a parameter name followed by an area number, e.g. "
+                f"kp1 (a unit parameter may add the unit: Tw1.2)",
                 source=source)
         par, area = m.group(1), int(m.group(2))
+        unit = int(m.group(3)) if m.group(3) else None
         if not 1 <= area <= n:
             raise ConfigError(f"column {name!r} refers to area {area}, but the system has {n}",
                               source=source)
         if not isinstance(value, (int, float)) or not math.isfinite(value):
             raise ConfigError(f"column {name!r}: value {value!r} is not a finite number",
                               source=source)
+        if unit is not None and par in per_area:
+            raise ConfigError(f"column {name!r}: {par} is a controller parameter, per area "
+                              "only (no unit number)", source=source)
+        if par in UNIT_PARAMS and (
+                unit is not None or system.areas[area - 1].units is not None):
+            try:
+                change = ParameterChange(param=par, area=area, unit=unit, set=float(value))
+            except ValidationError as exc:
+                err = pydantic_error(exc)
+                raise ConfigError(f"column {name!r}: {err.reason}", source=source) from None
+            try:
+                system = apply_changes(system, Scenario(changes=[change]))
+            except ConfigError as exc:
+                raise ConfigError(f"column {name!r}: {exc.reason}", source=source) from None
+            continue
         if par in per_area:
             cur = cdata[par]
             lst = [cur] * n if isinstance(cur, (int, float)) else list(cur)
@@ -58,7 +78,8 @@ def apply_parameters(case: Case, values: dict[str, float], *, source: str | None
                 err = pydantic_error(exc)
                 raise ConfigError(f"column {name!r}: {err.reason}", source=source) from None
         else:
-            valid = sorted(per_area) + list(AREA_PARAMS)
+            valid = sorted(per_area) + list(AREA_PARAMS) + [
+                p for p in UNIT_PARAMS if p not in AREA_PARAMS]
             raise ConfigError(
                 f"column {name!r} names no parameter of this case; valid names (with an area "
                 f"number): {', '.join(valid)}",
