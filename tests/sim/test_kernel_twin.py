@@ -43,6 +43,9 @@ def test_kernel_matches_numpy_twin(name, gdb, sat_slope):
     assert res[0].success and res[1].success
     for k in range(2):
         np.testing.assert_allclose(res[k].y, y[:, k, :], rtol=1e-9, atol=1e-13)
+    if gdb == "deadzone":  # the dead-zone kink term is exercised, and twinned
+        y0 = etd2_numpy(core, wp, wm, sc.dt, sc.n_steps, slopes, kink=False)
+        assert np.max(np.abs(y0[:, 0, :] - res[0].y)) > 1e-7
     # the nonlinear channels were really exercised
     act = res[0].channel_activity()
     assert any(v > 0 for n, v in act.items() if "grc" in n)

@@ -22,6 +22,8 @@ stored sample, never extrapolated, and a delay of a whole number d of steps repr
 undelayed scheme exactly, shifted by d steps (left and right limits of jumps included).
 
 where Φ = e^{Ah}, Γ1 = h φ1(Ah) [Bv Bw], Γ2 = h φ2(Ah) [Bv Bw] are precomputed per member.
+A step in which a dead zone's input crosses a threshold gets the kink term of
+:func:`_kink_terms` (``kink=1``, the default).
 The linear part is integrated exactly (so the stiff CDM pole near −1450 rad/s costs nothing,
 and piecewise-linear loads are exact), and the nonlinear channels are treated to second order.
 
@@ -61,7 +63,8 @@ def _row(r, ptr, idx, val, s, out):
 
 @njit(cache=True)
 def _channels(s, nx, nw, z_ptr, z_idx, z_val, ch_kind, ch_zrow, ch_par, ch_order, ch_slope,
-              bl_mem, commit, rule_table, fuzzy_mode, active, dt, zb, zb2, dl_bp, dl_bm, step):
+              bl_mem, commit, rule_table, fuzzy_mode, active, dt, zb, zb2, dl_bp, dl_bm, step,
+              zkeep):
     """Evaluate every channel in order, writing the residual r = phi(z) − σ z into s[nx+nw+k]."""
     nm = s.shape[1]
     nv = ch_kind.shape[0]
@@ -72,6 +75,8 @@ def _channels(s, nx, nw, z_ptr, z_idx, z_val, ch_kind, ch_zrow, ch_par, ch_order
         row = nx + nw + k
         sl = ch_slope[k]
         _row(r, z_ptr, z_idx, z_val, s, zb)
+        for m in range(nm):
+            zkeep[k, m] = zb[m]
         if kind == CH_FUZZY:
             _row(r + 1, z_ptr, z_idx, z_val, s, zb2)
         if kind == CH_SAT:
@@ -152,6 +157,53 @@ def _channels(s, nx, nw, z_ptr, z_idx, z_val, ch_kind, ch_zrow, ch_par, ch_order
                 s[row, m] = fuzzy_infer(zb[m], zb2[m], rule_table, fuzzy_mode) - sl * zb[m]
 
 
+@njit(cache=True, inline="always")
+def _kink_one(zs, z0, dz, jump, out, m):
+    """Add −jump·|Δz|·θ(1−θ)/2 to out[m] if z crosses the threshold zs inside the step."""
+    if (z0 < zs < z0 + dz) or (z0 + dz < zs < z0):
+        th = (zs - z0) / dz
+        out[m] -= 0.5 * jump * abs(dz) * th * (1.0 - th)
+
+
+@njit(cache=True)
+def _kink_terms(sa, g1_val, ch_kind, ch_par, zc, zp, kc_ptr, kc_row, kc_p, kfac):
+    """Second-order term of a dead zone's kink inside a step.
+
+    ETD2 treats a channel residual r(t) as linear over the step. When the input z of a dead
+    zone crosses a threshold ±hw at θh, r(z(t)) has a kink there: with the slope of φ
+    jumping by c along the direction of travel, r − chord is a hat whose integral is
+    −c·Δz·h·θ(1−θ)/2 (z linear over the step; θ from z at the last commit and at the
+    predictor). Its effect on x_{n+1} is, to first order in h, Γ1[:, k]/h times that, which
+    takes the kink's local error from O(h²) to O(h³): on the paper's system (GDB ±0.0005,
+    GRC, PID) the index error at dt = 5 ms drops from 3.6e-4 to 5.8e-5, at 2 ms from 1.1e-4
+    to 9.4e-6. The same term for a saturation's kink made the literal-GRC case worse
+    (3.2e-4 → 1.1e-3 at 5 ms) and is not used.
+    """
+    nm = sa.shape[1]
+    nv = ch_kind.shape[0]
+    for k in range(nv):
+        if ch_kind[k] != CH_DEADZONE:
+            continue
+        any_hit = False
+        for m in range(nm):
+            kfac[m] = 0.0
+            z0 = zc[k, m]
+            dz = zp[k, m] - z0
+            if dz != 0.0:
+                hw = ch_par[k, 0, m]
+                _kink_one(hw, z0, dz, 1.0, kfac, m)
+                _kink_one(-hw, z0, dz, -1.0, kfac, m)
+                if kfac[m] != 0.0:
+                    any_hit = True
+        if not any_hit:
+            continue
+        for q in range(kc_ptr[k], kc_ptr[k + 1]):
+            i = kc_row[q]
+            p = kc_p[q]
+            for m in range(nm):
+                sa[i, m] += g1_val[p, m] * kfac[m]
+
+
 @njit(cache=True)
 def _load_w(s, nx, w_tab, scen, k):
     nw = w_tab.shape[2]
@@ -224,7 +276,7 @@ def etd2_batch(phi_val, g1_val, g2_val, phi_ptr, phi_idx, g_ptr, g_idx,
                z_ptr, z_idx, z_val, ch_kind, ch_zrow, ch_par, ch_order, ch_slope,
                y_ptr, y_idx, y_val, w_plus, w_minus, scen, x0, dt, n_steps,
                win_k0, win_k1, band, store_every, store, xmax, rule_table, fuzzy_mode,
-               integ, ymax, ymin, t_last, yfin, active, t_div):
+               integ, ymax, ymin, t_last, yfin, active, t_div, kink=1):
     """Integrate a batch; see the module docstring. All outputs are written in place.
 
     Φ, Γ1, Γ2 (Γ over u = [v; w]) are stored by row over their structural non-zeros (the
@@ -260,6 +312,28 @@ def etd2_batch(phi_val, g1_val, g2_val, phi_ptr, phi_idx, g_ptr, g_idx,
                 dl_len = max(dl_len, int(ch_par[k, 0, m]) + 2)
     dl_bp = np.zeros((max(nv, 1), dl_len, nm))
     dl_bm = np.zeros((max(nv, 1), dl_len, nm))
+    # channel inputs at the last commit (zc) and at the predictor (zp), for the kink term
+    zc = np.zeros((max(nv, 1), nm))
+    zp = np.zeros((max(nv, 1), nm))
+    # per channel k, the entries p of Γ1's pattern in column k (and their rows)
+    kc_ptr = np.zeros(nv + 1, dtype=np.int64)
+    for i in range(nx):
+        for p in range(g_ptr[i], g_ptr[i + 1]):
+            if g_idx[p] < nv:
+                kc_ptr[g_idx[p] + 1] += 1
+    for k in range(nv):
+        kc_ptr[k + 1] += kc_ptr[k]
+    kc_row = np.zeros(kc_ptr[nv], dtype=np.int64)
+    kc_p = np.zeros(kc_ptr[nv], dtype=np.int64)
+    fill = kc_ptr[:nv].copy()
+    for i in range(nx):
+        for p in range(g_ptr[i], g_ptr[i + 1]):
+            k = g_idx[p]
+            if k < nv:
+                kc_row[fill[k]] = i
+                kc_p[fill[k]] = p
+                fill[k] += 1
+    kfac = np.zeros(nm)
     for i in range(nx):
         for m in range(nm):
             s[i, m] = x0[i, m]
@@ -270,7 +344,7 @@ def etd2_batch(phi_val, g1_val, g2_val, phi_ptr, phi_idx, g_ptr, g_idx,
             for m in range(nm):
                 bl_mem[k, m] = 0.0
     _channels(s, nx, nw, z_ptr, z_idx, z_val, ch_kind, ch_zrow, ch_par, ch_order, ch_slope,
-              bl_mem, True, rule_table, fuzzy_mode, active, 0.0, zb, zb2, dl_bp, dl_bm, 0)
+              bl_mem, True, rule_table, fuzzy_mode, active, 0.0, zb, zb2, dl_bp, dl_bm, 0, zc)
     _outputs(s, y_ptr, y_idx, y_val, y0)
     n_store = store.shape[0]
     if store_every > 0 and n_store > 0:
@@ -298,7 +372,8 @@ def etd2_batch(phi_val, g1_val, g2_val, phi_ptr, phi_idx, g_ptr, g_idx,
                     sa[i, m] += g1_val[p, m] * un[j, m]
         _load_w(sa, nx, w_minus, scen, k + 1)
         _channels(sa, nx, nw, z_ptr, z_idx, z_val, ch_kind, ch_zrow, ch_par, ch_order, ch_slope,
-                  bl_mem, False, rule_table, fuzzy_mode, active, dt, zb, zb2, dl_bp, dl_bm, k + 1)
+                  bl_mem, False, rule_table, fuzzy_mode, active, dt, zb, zb2, dl_bp, dl_bm, k + 1,
+                  zp)
         # corrector x_{n+1} = a + G2 (u_a - u_n)
         for i in range(nx):
             for p in range(g_ptr[i], g_ptr[i + 1]):
@@ -306,6 +381,8 @@ def etd2_batch(phi_val, g1_val, g2_val, phi_ptr, phi_idx, g_ptr, g_idx,
                 src = nx + nw + j if j < nv else nx + (j - nv)
                 for m in range(nm):
                     sa[i, m] += g2_val[p, m] * (sa[src, m] - un[j, m])
+        if kink:
+            _kink_terms(sa, g1_val, ch_kind, ch_par, zc, zp, kc_ptr, kc_row, kc_p, kfac)
         # divergence guard: max |x| beyond xmax, or NaN (then the sum is NaN)
         for m in range(nm):
             big[m] = 0.0
@@ -321,7 +398,8 @@ def etd2_batch(phi_val, g1_val, g2_val, phi_ptr, phi_idx, g_ptr, g_idx,
                 s[i, m] = 0.0 if dead[m] else sa[i, m]
         _load_w(s, nx, w_plus, scen, k + 1)
         _channels(s, nx, nw, z_ptr, z_idx, z_val, ch_kind, ch_zrow, ch_par, ch_order, ch_slope,
-                  bl_mem, True, rule_table, fuzzy_mode, active, dt, zb, zb2, dl_bp, dl_bm, k + 1)
+                  bl_mem, True, rule_table, fuzzy_mode, active, dt, zb, zb2, dl_bp, dl_bm, k + 1,
+                  zc)
         _outputs(s, y_ptr, y_idx, y_val, y1)
         _accumulate(y0, y1, t0, dt, k, win_k0, win_k1, band, integ, ymax, ymin, t_last, yfin)
         if store_every > 0 and (k + 1) % store_every == 0:

@@ -17,12 +17,14 @@ __all__ = ["etd2_numpy"]
 
 def _channels(core: LinearCore, Sz: np.ndarray, sl: np.ndarray, s: np.ndarray, nx: int,
               nw: int, mem: np.ndarray, commit: bool, hist: dict | None = None,
-              step: int = 0, dt: float = 1.0) -> None:
+              step: int = 0, dt: float = 1.0, zs: dict | None = None) -> None:
     from lfckit.control._fuzzy_kernel import fuzzy_infer
 
     for k in core.ch_order:
         r = core.ch_zrow[k]
         z = np.einsum("mc,mc->m", Sz[:, r, :], s)
+        if zs is not None:
+            zs[int(k)] = z
         par = core.ch_par[:, k, :]
         kind = core.ch_kind[k]
         if kind == CH_SAT:
@@ -63,11 +65,29 @@ def _channels(core: LinearCore, Sz: np.ndarray, sl: np.ndarray, s: np.ndarray, n
         s[:, nx + nw + k] = v - sl[k] * z
 
 
+def _kink(core: LinearCore, G1: np.ndarray, zc: dict, zp: dict) -> np.ndarray:
+    """The dead-zone kink term of :func:`lfckit.sim.kernel._kink_terms`, shape (M, nx)."""
+    out = np.zeros(G1.shape[:2])
+    for k in np.flatnonzero(core.ch_kind == CH_DEADZONE):
+        z0, dz = zc[int(k)], zp[int(k)] - zc[int(k)]
+        hw = core.ch_par[:, k, 0]
+        fac = np.zeros_like(z0)
+        for zs, jump in ((hw, 1.0), (-hw, -1.0)):
+            hit = ((z0 < zs) & (zs < z0 + dz)) | ((z0 + dz < zs) & (zs < z0))
+            with np.errstate(invalid="ignore", divide="ignore"):
+                th = np.where(hit, (zs - z0) / np.where(dz == 0, 1.0, dz), 0.0)
+            fac -= np.where(hit, 0.5 * jump * np.abs(dz) * th * (1 - th), 0.0)
+        out += G1[:, :, k] * fac[:, None]
+    return out
+
+
 def etd2_numpy(core: LinearCore, w_plus: np.ndarray, w_minus: np.ndarray, dt: float,
-               n_steps: int, slopes: dict[int, float] | None = None) -> np.ndarray:
+               n_steps: int, slopes: dict[int, float] | None = None,
+               kink: bool = True) -> np.ndarray:
     """Integrate and return the outputs ``y`` at every grid point, shape (n_steps+1, M, ny).
 
     ``w_plus``/``w_minus`` have shape (n_steps + 1, nw) and are shared by all members.
+    ``kink`` adds the dead-zone kink term (as the numba kernel's default).
     """
     m, nx, _ = core.A.shape
     nw, nv = core.Bw.shape[2], core.Bv.shape[2]
@@ -79,7 +99,9 @@ def etd2_numpy(core: LinearCore, w_plus: np.ndarray, w_minus: np.ndarray, dt: fl
     mem = np.zeros((max(nv, 1), m))
     s[:, nx:nx + nw] = w_plus[0]
     hist: dict = {}
-    _channels(core, Sz, sl, s, nx, nw, mem, True, hist, 0, dt)
+    zc: dict = {}
+    zp: dict = {}
+    _channels(core, Sz, sl, s, nx, nw, mem, True, hist, 0, dt, zc)
     ys = [np.einsum("myc,mc->my", Sy, s)]
     for k in range(n_steps):
         un = np.concatenate([s[:, nx + nw:], s[:, nx:nx + nw]], axis=1)
@@ -87,11 +109,13 @@ def etd2_numpy(core: LinearCore, w_plus: np.ndarray, w_minus: np.ndarray, dt: fl
         sa = s.copy()
         sa[:, :nx] = a
         sa[:, nx:nx + nw] = w_minus[k + 1]
-        _channels(core, Sz, sl, sa, nx, nw, mem, False, hist, k + 1, dt)
+        _channels(core, Sz, sl, sa, nx, nw, mem, False, hist, k + 1, dt, zp)
         ua = np.concatenate([sa[:, nx + nw:], sa[:, nx:nx + nw]], axis=1)
         s = sa.copy()
         s[:, :nx] = a + np.einsum("mij,mj->mi", G2, ua - un)
+        if kink:
+            s[:, :nx] += _kink(core, G1, zc, zp)
         s[:, nx:nx + nw] = w_plus[k + 1]
-        _channels(core, Sz, sl, s, nx, nw, mem, True, hist, k + 1, dt)
+        _channels(core, Sz, sl, s, nx, nw, mem, True, hist, k + 1, dt, zc)
         ys.append(np.einsum("myc,mc->my", Sy, s))
     return np.array(ys)

@@ -31,6 +31,8 @@ MAX_STEPS = 20_000_000
 #: largest number of member-steps of one call (about an hour of kernel time)
 MAX_MEMBER_STEPS = 5_000_000_000
 #: "auto" partitioning (block-diagonal exact part) from this many areas and states on
+#: add the kink term of piecewise-linear channels (see lfckit.sim.kernel._kink_terms)
+KINK_TERMS = 1
 PARTITION_MIN_AREAS = 3
 PARTITION_MIN_STATES = 30
 #: members integrated together in one cache-resident, vectorised chunk
@@ -313,7 +315,7 @@ def _run_batch(members, systems, ctrls, windows, settling_band, store, decimate,
                        w_plus, w_minus, scen[sel].copy(), ch(x0), dt, n_steps, win_k0,
                        win_k1, band, decimate if store else 0, o["store"], float(xmax),
                        plan.rule_table, plan.fuzzy_mode, o["integ"], o["ymax"], o["ymin"],
-                       o["t_last"], o["yfin"], o["active"], o["t_div"])
+                       o["t_last"], o["yfin"], o["active"], o["t_div"], KINK_TERMS)
             for key, v in o.items():
                 out[key][..., c0:c0 + len(sel)] = v
 
