@@ -160,7 +160,7 @@ def main() -> None:
         print(f"dt={dt * 1e3:.0f} ms  hand RK4 {th * 1e3:7.3f} ms (J err {abs(jh / j_ref - 1):.1e})"
               f"   lfckit batch-{n_batch} {tb * 1e3:7.3f} ms/sim (J err {abs(jb / j_ref - 1):.1e})"
               f"   lfckit/hand = {tb / th:.2f}")
-    for rtol in (1e-6, 1e-7, 1e-8):
+    for rtol in (1e-4, 1e-5, 1e-6, 1e-7, 1e-8):
         ts = best_of(lambda: run_solve_ivp(rtol), repeat=2)  # noqa: B023
         js = run_solve_ivp(rtol)
         err = abs(js / j_ref - 1)

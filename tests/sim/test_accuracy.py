@@ -1,7 +1,8 @@
 """lfckit's indices against an independent solve_ivp reference (tests/reference_model.py).
 
 Tolerances (relative, on ISE, ITSE, IAE, ITAE of every Δf and ΔPtie) at the default dt = 2 ms:
-1e-4 on linear cases, 1e-3 with GRC/GDB active (measured: ~1e-5 and ~5e-4).
+1e-4 on linear cases, 1e-3 with GRC/GDB active (measured at 2 ms: ~1e-5 linear; 9e-6 paper reading,
+8.5e-5 and 3.2e-4 literal GRC on turbine / governor, 7e-4 GRC 0.02 pu/s with dead zone).
 """
 
 from __future__ import annotations
