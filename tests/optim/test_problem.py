@@ -168,22 +168,49 @@ def test_area_scenario_and_extra_loads():
 def test_destabilising_candidate_gets_finite_penalty_above_any_stable_J():
     p = TuningProblem.from_case(pid_case(lower=[-50.0, -50.0, 0.0]))
     X = np.array([p.x_case(), [-50, -50, -50, -50, 0.0, 0.0], [10, 10, 10, 10, 10, 10]])
-    c = p.scenario_costs(X)
+    c, v = p.scenario_costs_and_violations(X)
     assert not np.isfinite(c[1]).any()  # diverges in both scenarios
     j = p.evaluate(X)
     assert np.all(np.isfinite(j))
-    assert j[1] == p.penalty
+    assert p.graded and v[0] == v[2] == 0.0 and 0.0 < v[1] <= 1.0
+    # graded: P (1 + v/100) with v = (t1 − t_div)/(t1 − t0), the earliest divergence
+    t_div = min(lfckit.simulate(p.case, controller=p.controller(X[1]), scenario=sc,
+                                store=False).diverged_at for sc in p.scenarios)
+    assert v[1] == pytest.approx((10.0 - t_div) / 10.0, rel=1e-12)
+    assert j[1] == pytest.approx(p.penalty * (1.0 + v[1] / 100.0), rel=1e-12)
     assert p.penalty > 100 * max(j[0], j[2])
     # the bound behind the default: |Δf| <= xmax over the window, two signals, two scenarios
     assert p.penalty == failure_penalty("IAE", 2, (0.0, 10.0), [1.0, 1.0], "sum", p.xmax)
     assert p.penalty > 2 * 2 * p.xmax * 10.0 - 1e-9
 
 
+def test_graded_penalty_points_towards_the_feasible_region():
+    """Later divergence and a smaller excess of the gain cap cost less; every failure costs
+    more than any stable candidate and at most twice the bound."""
+    p = TuningProblem.from_case(pid_case(lower=[-50.0, -50.0, 0.0], max_hf_gain=300.0))
+    bad_fast = np.array([-50, -50, -50, -50, 0.0, 0.0])
+    bad_slow = np.array([-50, -50, -40, -40, 0.0, 0.0])  # diverges later (v 0.05 vs 0.10)
+    hot_2x = np.array([3.883, 4.442, 8.99, 8.15, 6.0, 1.0])  # |kp + kd n| = 603.9
+    hot_30x = np.array([3.883, 4.442, 8.99, 8.15, 90.0, 1.0])  # 9003.9
+    j = p.evaluate(np.array([p.x_case(), bad_slow, bad_fast, hot_2x, hot_30x]))
+    assert j[0] < p.penalty <= j[1] < j[2] < j[3] < j[4] <= 2 * p.penalty
+    assert j[3] == pytest.approx(p.penalty * (1 + (1 + np.log10(603.883 / 300)) / 100))
+
+
+def test_fixed_penalty_is_a_constant():
+    p = TuningProblem.from_case(pid_case(lower=[-50.0, -50.0, 0.0], penalty=7.0,
+                                         max_hf_gain=300.0))
+    j = p.evaluate(np.array([[-50, -50, -50, -50, 0.0, 0.0],
+                             [3.883, 4.442, 8.99, 8.15, 9.0, 1.0]]))
+    assert not p.graded and j.tolist() == [7.0, 7.0]
+
+
 def test_hf_gain_limit_penalises():
     p = TuningProblem.from_case(pid_case(max_hf_gain=300.0))
     x_ok, x_hot = p.x_case(), np.array([3.883, 4.442, 8.99, 8.15, 9.0, 1.0])
     j = p.evaluate(np.array([x_ok, x_hot]))  # kd1 · n = 900 > 300
-    assert j[1] == p.penalty and j[0] < 1.0
+    assert j[1] == pytest.approx(p.penalty * (1 + (1 + np.log10(903.883 / 300)) / 100))
+    assert j[0] < 1.0
 
 
 def test_cdm_problem_at_paper_optimum_reproduces_direct_simulation():

@@ -298,9 +298,12 @@ def _case1_md(rep: Any, figs: dict[str, str]) -> str:
 
         ps = penalty_stats(c1.studies["cdm-opt"])
         out.append(
-            "Failed candidates (CDM design impossible or closed loop diverging) get a finite "
-            "penalty (≈4.8e5); a run that never finds a stable candidate ends there and "
-            "dominates max, mean and std. Runs ending at the penalty / share of penalised "
+            "Failed candidates (CDM design impossible, gain above the cap, or closed loop "
+            "diverging) get a finite penalty graded by how badly they fail (4.8e5 … 9.6e5: "
+            "later divergence and a smaller gain excess cost less), so a population with no "
+            "stable member still has a direction; a run that never finds a stable candidate "
+            "would end there and dominate max, mean and std (with a constant penalty the GA "
+            "lost 2 of 10 runs so). Runs ending at a penalty / share of penalised "
             "evaluations: " + ", ".join(
                 f"{k} {int(v['runs_at_penalty'])} of {int(v['runs'])} / "
                 f"{100 * v['penalized_share']:.0f} %" for k, v in ps.items())

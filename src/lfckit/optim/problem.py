@@ -56,10 +56,21 @@ every scenario and gives a smoother landscape to the optimizer. ``max`` is the m
 
 A candidate whose controller cannot be built (a :class:`~lfckit.errors.DesignError` of the CDM
 design, an invalid spec, a high-frequency gain above ``max_hf_gain``, see :func:`hf_gain`) or
-whose simulation diverges in any scenario costs ``penalty``
-(finite, never NaN/inf). Its default is :func:`failure_penalty`, twice the largest J that a
-non-diverging simulation can reach (every state stays within ``xmax``), so a failed candidate
-is worse than every stable one.
+whose simulation diverges in any scenario is worse than every stable one (finite, never
+NaN/inf). By default its cost is **graded** by how badly it fails, between P and 2P with P =
+:func:`failure_penalty` (twice the largest J that a non-diverging simulation can reach, every
+state within ``xmax``)::
+
+    J = P (1 + v / 100),   v = (t1 − t_div)/(t1 − t0)           diverged at t_div (0 … 1)
+                           v = 1 + log10(hf / max_hf_gain)       gain cap exceeded (1 … 99)
+                           v = 100                               no controller at all
+
+so that an optimizer whose whole population is infeasible still sees a slope towards the
+feasible region (later divergence, smaller gain), as it would from the large but finite J of
+an unstable Simulink run. Without grading (a constant cost, the earlier behaviour) the
+MATLAB-default GA lost 2 of 10 runs of the paper's Case 1 to an initial population with no
+feasible member: every child cost the same, and the run ended at J = P. A fixed ``penalty``
+in ``[tune]`` is a constant cost, as given.
 """
 
 from __future__ import annotations
@@ -90,6 +101,9 @@ from lfckit.sim.scenario import LoadSpec, ParameterChange, Scenario
 from lfckit.sim.simulate import DEFAULT_XMAX, Member, simulate_members
 
 __all__ = ["TuneSpec", "TuningProblem", "failure_penalty", "hf_gain"]
+
+#: violation of a candidate that yields no controller at all (the top of the graded scale)
+V_DESIGN = 100.0
 
 _FROZEN = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
@@ -241,7 +255,9 @@ class TuningProblem:
     objective : str
     combine : str
     penalty : float
-        Cost of a failed candidate.
+        Cost of a failed candidate (the lower end, P, when ``graded``).
+    graded : bool
+        Whether a failed candidate's cost is graded by its violation (module docstring).
     nominal_system : System
         The case's system (no scenario changes); CDM controllers are designed on it.
     """
@@ -369,6 +385,8 @@ class TuningProblem:
         self.penalty = float(spec.penalty) if spec.penalty is not None else failure_penalty(
             self.objective, len(self.signals), self.window, list(self.weights), self.combine,
             self.xmax)
+        #: the default penalty is graded by the violation (a fixed one is not)
+        self.graded = spec.penalty is None
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -498,23 +516,27 @@ class TuningProblem:
             return design_cdm_controller(self.nominal_system, spec)
         return spec
 
-    def _try_controller(self, x: np.ndarray) -> Any | None:
+    def _try_controller(self, x: np.ndarray) -> tuple[Any | None, float]:
+        """The controller of ``x``, or None and the violation v of the module docstring."""
         try:
             ctrl = self.controller(x)
         except (DesignError, ValueError, np.linalg.LinAlgError, ZeroDivisionError):
-            return None
-        if self.max_hf_gain is not None and (hf_gain(ctrl) or 0.0) > self.max_hf_gain:
-            return None
+            return None, V_DESIGN
         if isinstance(ctrl, CDMController):
             # the realisation must exist (finite, proper, a non-zero leading Ac coefficient)
             for ac, bc in zip(ctrl.ac, ctrl.bc, strict=True):  # type: ignore[arg-type]
                 a = np.asarray(ac, float)
                 if a.size == 0 or a[0] == 0.0 or len(bc) > a.size:
-                    return None
+                    return None, V_DESIGN
                 with np.errstate(all="ignore"):
                     if not np.all(np.isfinite(np.asarray(bc, float) / a[0])):
-                        return None
-        return ctrl
+                        return None, V_DESIGN
+        if self.max_hf_gain is not None:
+            g = hf_gain(ctrl) or 0.0
+            if not g <= self.max_hf_gain:
+                v = 1.0 + math.log10(g / self.max_hf_gain) if math.isfinite(g) else V_DESIGN
+                return None, min(v, V_DESIGN - 1.0)
+        return ctrl, 0.0
 
     # ------------------------------------------------------------------ objective
     def scenario_costs(self, X: Any) -> np.ndarray:
@@ -528,6 +550,11 @@ class TuningProblem:
         -------
         ndarray, shape (P, S)
         """
+        return self.scenario_costs_and_violations(X)[0]
+
+    def scenario_costs_and_violations(self, X: Any) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`scenario_costs` and, per candidate, the violation v (0 for a candidate that
+        did not fail; see the module docstring)."""
         X = np.asarray(X, dtype=float)
         if X.ndim == 1:
             X = X[None, :]
@@ -535,17 +562,19 @@ class TuningProblem:
             raise ConfigError(f"expected shape (P, {self.dim}), got {X.shape}", field="X")
         P, S = X.shape[0], len(self.scenarios)
         out = np.full((P, S), np.inf)
+        viol = np.zeros(P)
         members: list[Member] = []
         rows: list[int] = []
         system, base_dir = self.nominal_system, self.case.base_dir
         for p in range(P):
-            ctrl = self._try_controller(X[p])
+            ctrl, v = self._try_controller(X[p])
             if ctrl is None:
+                viol[p] = v
                 continue
             rows.append(p)
             members.extend(Member(system, ctrl, sc, base_dir) for sc in self.scenarios)
         if not members:
-            return out
+            return out, viol
         try:
             res = self._simulate(members)
         except (LfcError, ValueError, np.linalg.LinAlgError):
@@ -557,11 +586,16 @@ class TuningProblem:
                     res.extend(self._simulate(members[i * S:(i + 1) * S]))
                 except (LfcError, ValueError, np.linalg.LinAlgError):
                     res.extend([None] * S)
+        t0, t1 = self.window
         for k, r in enumerate(res):
+            p = rows[k // S]
             if r is not None and r.success:
                 q = [r.signal_names.index(s) for s in self.signals]
-                out[rows[k // S], k % S] = float(r.integrals[0, q, self._index].sum())
-        return out
+                out[p, k % S] = float(r.integrals[0, q, self._index].sum())
+            else:  # diverged (earlier is worse) or broke the simulator
+                t_div = r.diverged_at if r is not None and r.diverged_at is not None else t0
+                viol[p] = max(viol[p], min(1.0, max(0.0, (t1 - t_div) / (t1 - t0))))
+        return out, viol
 
     def _simulate(self, members: list[Member]) -> list[Any]:
         with warnings.catch_warnings():
@@ -571,13 +605,19 @@ class TuningProblem:
             return simulate_members(members, windows=[self.window], store=False,
                                     signals=list(self.signals), xmax=self.xmax)
 
-    def combine_costs(self, costs: np.ndarray) -> np.ndarray:
-        """Combine ``(P, S)`` scenario costs to ``(P,)`` with the weights; failed → penalty."""
+    def combine_costs(self, costs: np.ndarray, violations: np.ndarray | None = None
+                      ) -> np.ndarray:
+        """Combine ``(P, S)`` scenario costs to ``(P,)`` with the weights; a failed candidate
+        costs the penalty, graded by its violation when the penalty is the default one."""
         costs = np.asarray(costs, dtype=float)
         w = costs * self.weights
         j = w.sum(axis=1) if self.combine == "sum" else w.max(axis=1)
         bad = ~np.isfinite(j)
-        j[bad] = self.penalty
+        if self.graded and violations is not None:
+            v = np.clip(np.asarray(violations, dtype=float)[bad], 0.0, V_DESIGN)
+            j[bad] = self.penalty * (1.0 + v / V_DESIGN)
+        else:
+            j[bad] = self.penalty
         return j
 
     def evaluate(self, X: Any) -> np.ndarray:
@@ -585,7 +625,7 @@ class TuningProblem:
 
         One :func:`~lfckit.sim.simulate_members` call simulates all ``P × S`` members.
         """
-        return self.combine_costs(self.scenario_costs(X))
+        return self.combine_costs(*self.scenario_costs_and_violations(X))
 
     __call__ = evaluate
 

@@ -200,9 +200,9 @@ class _Objective:
         self.n_failed = 0
 
     def __call__(self, X: np.ndarray) -> np.ndarray:
-        c = self.problem.scenario_costs(X)
+        c, v = self.problem.scenario_costs_and_violations(X)
         self.n_failed += int(np.count_nonzero(~np.isfinite(c).all(axis=1)))
-        return self.problem.combine_costs(c)
+        return self.problem.combine_costs(c, v)
 
 
 def _as_problem(obj: Case | TuningProblem | str | Path) -> TuningProblem:
