@@ -256,6 +256,11 @@ class ProcessPool(cf.ProcessPoolExecutor):
         for proc in processes:
             with contextlib.suppress(Exception):
                 proc.join(timeout=5)
+        for proc in processes:  # a worker that outlived SIGTERM (a loaded machine): SIGKILL
+            with contextlib.suppress(Exception):
+                if proc.is_alive():
+                    proc.kill()
+                    proc.join(timeout=5)
 
 
 class DaskExecutor(cf.Executor):
