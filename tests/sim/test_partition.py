@@ -61,3 +61,30 @@ def test_partitioned_kernel_matches_numpy_twin():
     r = simulate_members([Member(big_system(), CTRL, sc)], partition=True, store=True,
                          decimate=1, slopes={})[0]  # fixed default slopes, as the twin
     np.testing.assert_allclose(r.y, y[:, 0, :], rtol=1e-9, atol=1e-13)
+
+
+def test_partitioned_dead_zones_match_numpy_twin():
+    """Dead-zone governors in a partitioned 3-area system: the kink term uses the Γ1 columns
+    of the block-diagonal plan, twinned by the dense NumPy kernel on the same core."""
+    from lfckit.system import GDB, Area, System, TieLine
+    from lfckit.system.units import ReheatUnit, ThermalUnit
+
+    gdb = GDB(width=0.002)
+    units = [ThermalUnit(alpha=0.6, R=2.4, Tg=0.08, Tt=0.3, gdb=gdb),
+             ReheatUnit(alpha=0.4, R=2.4, Tg=0.08, Tt=0.3, Kr=0.3, Tr=10.0, gdb=gdb)]
+    sysm = System(areas=[Area(Kps=120.0, Tps=20.0, units=units) for _ in range(3)],
+                  tie_lines=[TieLine(between=(i, j), Ks=0.545)
+                             for i, j in ((1, 2), (2, 3), (1, 3))])
+    ctrl = PIController(kp=[0.3] * 3, ki=[0.4] * 3)
+    core0 = assemble([sysm], [ctrl])
+    assert np.sum(core0.ch_kind == 1) == 6  # six dead zones (partition forced below)
+    core = partition_core(core0, state_blocks(core0))
+    sc = Scenario(t_end=3.0, dt=0.005, loads=[LoadStep(area=1, size=0.02, at=0.2)])
+    wp, wm = load_grid(sc, 3)
+    y = etd2_numpy(core, wp, wm, sc.dt, sc.n_steps)
+    r = simulate_members([Member(sysm, ctrl, sc)], partition=True, store=True, decimate=1,
+                         slopes={})[0]
+    np.testing.assert_allclose(r.y, y[:, 0, :], rtol=1e-9, atol=1e-13)
+    y0 = etd2_numpy(core, wp, wm, sc.dt, sc.n_steps, kink=False)
+    assert np.max(np.abs(y0[:, 0, :] - r.y)) > 1e-8  # the kink term was exercised
+    assert any(v > 0 for n, v in r.channel_activity().items() if "gdb" in n)
