@@ -58,6 +58,13 @@ def _cmd_design(args: argparse.Namespace) -> int:
     for area in areas or range(1, n + 1):
         _, pp = _plant(args, area)
         if args.mode == "paper":
+            if pp.den.size != 5:
+                units = ", ".join(u.type for u in case.system.areas[area - 1].unit_list)
+                raise ConfigError(
+                    f"area {area} ({units}): --mode paper (rows s0 s1 s3 s5 s6) needs the "
+                    f"paper's one-unit plant, deg D = 4; this area's plant has deg D = "
+                    f"{pp.den.size - 1}; use --mode exact (a target of degree "
+                    f"{2 * (pp.den.size - 1)}) or --mode lstsq with --deg-ac/--deg-bc")
             d = paper_cdm_opt_design(pp.num, pp.den, args.tau, gamma, kb0[area - 1])
         else:
             # default: the structure whose Ac·D + Bc·N has the target's degree len(γ) + 1

@@ -30,3 +30,20 @@ def test_cdm_design_paper_mode_recovers_table2(capsys):
 def test_cdm_design_bad_gamma(capsys):
     assert main(["cdm", "design", "--tau", "1", "--gamma", "a b", "--kb0", "1"]) == 2
     assert "--gamma" in capsys.readouterr().err
+
+
+def test_cdm_design_on_a_multi_unit_case(capsys):
+    """The area plant of a reheat + hydro + gas area (deg D = 11): the paper's row selection
+    is refused with the reason, a least-squares design runs and reports its (here unstable)
+    achieved poles rather than hiding them."""
+    case = "thermal-hydro-gas-renewables"
+    assert main(["cdm", "design", case, "--tau", "1", "--gamma", "2.5 2 2 2 2",
+                 "--kb0", "0.5"]) == 2
+    err = capsys.readouterr().err
+    assert "reheat, hydro, gas" in err and "deg D = 11" in err and "--mode exact" in err
+    assert main(["cdm", "design", case, "--tau", "2", "--gamma", "2.5 2 2 2 2", "--kb0", "0.5",
+                 "--mode", "lstsq", "--deg-ac", "2", "--deg-bc", "2", "--area", "1",
+                 "--json"]) == 0
+    (d,) = json.loads(capsys.readouterr().out)
+    assert len(d["ac"]) == len(d["bc"]) == 3 and d["ac"][-1] == 0.0
+    assert len(d["den"]) == 12 and len(d["num"]) == 10
