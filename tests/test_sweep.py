@@ -35,6 +35,7 @@ def test_area_columns_unchanged_on_one_unit_areas():
     ({"Tw1.9": 1.5}, r"area 1 has 3 unit\(s\), got unit = 9"),
     ({"Tw1.2": -1.0}, r"Tw1.2"),
     ({"ki1.2": 0.3}, r"controller parameter, per area only"),
+    ({"D1.1": 0.02}, r"D is not a unit parameter"),
     ({"Tw3": 1.0}, r"refers to area 3"),
 ])
 def test_bad_unit_columns(cols, match):

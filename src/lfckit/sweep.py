@@ -53,6 +53,9 @@ def apply_parameters(case: Case, values: dict[str, float], *, source: str | None
         if unit is not None and par in per_area:
             raise ConfigError(f"column {name!r}: {par} is a controller parameter, per area "
                               "only (no unit number)", source=source)
+        if unit is not None and par not in UNIT_PARAMS:
+            raise ConfigError(f"column {name!r}: {par} is not a unit parameter; unit "
+                              f"parameters are {', '.join(UNIT_PARAMS)}", source=source)
         if par in UNIT_PARAMS and (
                 unit is not None or system.areas[area - 1].units is not None):
             try:
