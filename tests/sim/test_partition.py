@@ -12,12 +12,12 @@ from lfckit.control.spec import PIController
 from lfckit.sim import LoadStep, Scenario
 from lfckit.sim.assemble import assemble
 from lfckit.sim.kernel_numpy import etd2_numpy
-from lfckit.sim.plan import make_plan, partition_core, state_blocks
+from lfckit.sim.plan import coupling_strength, make_plan, partition_core, state_blocks
 from lfckit.sim.scenario import load_grid
 from lfckit.sim.simulate import Member, simulate_members
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
-from bench_scaling import big_system
+from bench_scaling import big_system, ring_system
 
 CTRL = PIController(kp=[0.1] * 3, ki=[0.2] * 3)
 SC = Scenario(t_end=30.0, dt=0.005, loads=[LoadStep(area=1, size=0.01, at=1.0),
@@ -88,3 +88,31 @@ def test_partitioned_dead_zones_match_numpy_twin():
     y0 = etd2_numpy(core, wp, wm, sc.dt, sc.n_steps, kink=False)
     assert np.max(np.abs(y0[:, 0, :] - r.y)) > 1e-8  # the kink term was exercised
     assert any(v > 0 for n, v in r.channel_activity().items() if "gdb" in n)
+
+
+def test_auto_partition_only_for_weak_coupling():
+    """Explicit coupling is accurate only when the couplings are slow against 1/dt. A PID's
+    derivative term feeds the neighbour's tie-line power into the governor with Kd·n/Tg:
+    partitioned, the indices are off by ~1e-2 at 5 ms (dense: ~5e-4), so "auto" keeps the
+    dense exact part for it and partitions the PI case."""
+    from lfckit.control.spec import PIDController
+
+    pi = PIController(kp=[0.02] * 3, ki=[0.2] * 3)
+    pid = PIDController(kp=[0.2] * 3, ki=[0.2] * 3, kd=[0.1] * 3)
+    strength = {}
+    for name, ctrl in (("pi", pi), ("pid", pid)):
+        core = assemble([ring_system(3)], [ctrl])
+        strength[name] = coupling_strength(core, state_blocks(core), 0.005)
+    assert strength["pi"] <= 0.1 < strength["pid"]
+    sc = Scenario(t_end=30.0, dt=0.005, loads=[LoadStep(area=1, size=0.01, at=1.0)])
+    fine = simulate_members([Member(ring_system(3), pid, sc.model_copy(update={"dt": 5e-4}))],
+                            partition=False, store=False)[0]
+
+    def worst(r):
+        return max(abs(r.indices(s)[k] / fine.indices(s)[k] - 1) for s in SIGNALS
+                   for k in ("ISE", "IAE", "ITAE"))
+
+    auto = simulate_members([Member(ring_system(3), pid, sc)], store=False)[0]
+    forced = simulate_members([Member(ring_system(3), pid, sc)], partition=True,
+                              store=False)[0]
+    assert worst(auto) < 2e-3 < worst(forced)

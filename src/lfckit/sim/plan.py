@@ -9,7 +9,8 @@ from scipy.linalg import expm
 
 from lfckit.sim.assemble import CH_BACKLASH, CH_DEADZONE, CH_DELAY, CH_FUZZY, CH_SAT, LinearCore
 
-__all__ = ["DEFAULT_SLOPES", "Plan", "delay_steps", "discretize", "make_plan", "split_channels"]
+__all__ = ["DEFAULT_SLOPES", "Plan", "coupling_strength", "delay_steps", "discretize",
+           "make_plan", "split_channels"]
 
 #: nominal slope σ of each channel kind folded into the exactly-integrated linear part
 DEFAULT_SLOPES = {CH_SAT: 1.0, CH_DEADZONE: 1.0, CH_BACKLASH: 1.0, CH_FUZZY: 0.0,
@@ -98,6 +99,23 @@ def state_blocks(core: LinearCore) -> np.ndarray:
         m = re.search(r"\d+", name)
         out[i] = int(m.group()) if m else 0
     return out
+
+
+def coupling_strength(core: LinearCore, blocks: np.ndarray, dt: float) -> float:
+    """How strongly the blocks couple on the step scale: max |A_σ[i, j]|·dt over i, j in
+    different blocks (all members), A_σ the linear part with the default channel slopes folded
+    in (so a coupling through a dead zone or a rate limit counts).
+
+    Partitioned integration treats these entries explicitly; it is accurate when they are
+    small against 1/dt. The tie-line and swing-equation terms and a PI's Kp/Tg give ~0.01–0.05
+    at 5 ms; a PID's derivative gain Kd·n/Tg puts a neighbour's tie-line power into the
+    governor with ~3600 1/s (18 at 5 ms), a CDM controller's b2/a2 more.
+    """
+    A = split_channels(core, channel_slopes(core))[0]
+    cross = blocks[:, None] != blocks[None, :]
+    if not cross.any():
+        return 0.0
+    return float(np.max(np.abs(A[:, cross]))) * dt
 
 
 def partition_core(core: LinearCore, blocks: np.ndarray) -> LinearCore:

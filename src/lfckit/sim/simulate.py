@@ -17,7 +17,7 @@ from lfckit.errors import ConfigError, SimulationError
 from lfckit.sim._cdm_bridge import resolve_controller
 from lfckit.sim.assemble import CH_SAT, CHANNEL_NAMES, assemble, structure_key
 from lfckit.sim.kernel import etd2_batch
-from lfckit.sim.plan import make_plan, partition_core, state_blocks
+from lfckit.sim.plan import coupling_strength, make_plan, partition_core, state_blocks
 from lfckit.sim.result import SimulationResult
 from lfckit.sim.scenario import UNIT_PARAMS, Scenario, load_grid
 from lfckit.system.spec import System
@@ -30,11 +30,14 @@ MAX_STORE_VALUES = 200_000_000
 MAX_STEPS = 20_000_000
 #: largest number of member-steps of one call (about an hour of kernel time)
 MAX_MEMBER_STEPS = 5_000_000_000
-#: "auto" partitioning (block-diagonal exact part) from this many areas and states on
 #: add the kink term of piecewise-linear channels (see lfckit.sim.kernel._kink_terms)
 KINK_TERMS = 1
-PARTITION_MIN_AREAS = 3
-PARTITION_MIN_STATES = 30
+#: "auto" partitioning (block-diagonal exact part) from this many areas and states, when the
+#: inter-area coupling is weak on the step scale (:func:`lfckit.sim.plan.coupling_strength`
+#: at most PARTITION_MAX_COUPLING)
+PARTITION_MIN_AREAS = 2
+PARTITION_MIN_STATES = 20
+PARTITION_MAX_COUPLING = 0.1
 #: members integrated together in one cache-resident, vectorised chunk
 CHUNK = 32
 #: default divergence bound on max |x| (pu, Hz, controller states)
@@ -179,7 +182,12 @@ def simulate_members(
     partition : "auto" or bool
         Integrate each area's block exactly and the inter-area coupling as explicit channels
         (:func:`lfckit.sim.plan.partition_core`): a step then costs about Σ n_area² instead
-        of n_x². ``"auto"``: for systems of at least 3 areas and 30 states.
+        of n_x². ``"auto"``: for systems of at least 2 areas and 20 states whose inter-area
+        coupling is weak on the step scale (max |A_ij|·dt <= 0.1 over the couplings, see
+        :func:`lfckit.sim.plan.coupling_strength`): true with I or PI control, false with a
+        PID's derivative or a CDM controller, whose high-frequency gain puts the tie-line
+        power of the neighbour straight into the governor (explicit coupling then costs
+        1e-2 in the indices at 5 ms instead of 1e-4).
     """
     total = 0
     for mb in members:
@@ -275,7 +283,8 @@ def _run_batch(members, systems, ctrls, windows, settling_band, store, decimate,
     blocks = state_blocks(core)
     n_blocks = np.unique(blocks).size
     if partition == "auto":
-        partition = n_blocks >= PARTITION_MIN_AREAS and core.nx >= PARTITION_MIN_STATES
+        partition = (n_blocks >= PARTITION_MIN_AREAS and core.nx >= PARTITION_MIN_STATES
+                     and coupling_strength(core, blocks, dt) <= PARTITION_MAX_COUPLING)
     kcore = partition_core(core, blocks) if partition and n_blocks > 1 else core
     nv_k = kcore.ch_kind.shape[0]
     threads = kernel_threads()
