@@ -193,6 +193,29 @@ class SerialExecutor(cf.Executor):
         self._shutdown = True
 
 
+def _reaped(processes: list[Any], timeout: float) -> bool:
+    """Wait until every process is reaped (``is_alive()`` false), at most ``timeout`` s.
+
+    ``join`` alone is not enough: it returns when the worker's sentinel pipe closes, which on a
+    loaded machine can be a moment before the kernel reports the process as exited, so
+    ``is_alive()`` right after it may still be true (seen in CI).
+    """
+    deadline = time.monotonic() + timeout
+    for proc in processes:
+        with contextlib.suppress(Exception):
+            proc.join(timeout=max(0.0, deadline - time.monotonic()))
+        while True:
+            try:
+                if not proc.is_alive():
+                    break
+            except Exception:
+                break
+            if time.monotonic() >= deadline:
+                return False
+            time.sleep(0.005)
+    return True
+
+
 class ProcessPool(cf.ProcessPoolExecutor):
     """A local process pool whose workers are pinned to one thread and ignore Ctrl-C.
 
@@ -253,14 +276,12 @@ class ProcessPool(cf.ProcessPoolExecutor):
         for proc in processes:
             with contextlib.suppress(Exception):
                 proc.terminate()
-        for proc in processes:
-            with contextlib.suppress(Exception):
-                proc.join(timeout=5)
-        for proc in processes:  # a worker that outlived SIGTERM (a loaded machine): SIGKILL
-            with contextlib.suppress(Exception):
-                if proc.is_alive():
-                    proc.kill()
-                    proc.join(timeout=5)
+        if not _reaped(processes, 5.0):  # a worker that outlived SIGTERM: SIGKILL
+            for proc in processes:
+                with contextlib.suppress(Exception):
+                    if proc.is_alive():
+                        proc.kill()
+            _reaped(processes, 5.0)
 
 
 class DaskExecutor(cf.Executor):
