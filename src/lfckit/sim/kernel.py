@@ -75,8 +75,9 @@ def _channels(s, nx, nw, z_ptr, z_idx, z_val, ch_kind, ch_zrow, ch_par, ch_order
         row = nx + nw + k
         sl = ch_slope[k]
         _row(r, z_ptr, z_idx, z_val, s, zb)
-        for m in range(nm):
-            zkeep[k, m] = zb[m]
+        if kind == CH_DEADZONE:  # inputs kept for the kink term (dead zones only)
+            for m in range(nm):
+                zkeep[k, m] = zb[m]
         if kind == CH_FUZZY:
             _row(r + 1, z_ptr, z_idx, z_val, s, zb2)
         if kind == CH_SAT:
