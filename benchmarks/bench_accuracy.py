@@ -41,8 +41,13 @@ def main() -> None:
             for kink in (1, 0):
                 sim.KINK_TERMS = kink
                 r = lfckit.simulate(sysm, PID, sc.model_copy(update={"dt": dt}), store=False)
-                errs.append(max(abs(r.indices(s)[k] / v - 1) for s, idx in ref.items()
-                                for k, v in idx.items()))
+                errs.append(
+                    max(
+                        abs(r.indices(s)[k] / v - 1)
+                        for s, idx in ref.items()
+                        for k, v in idx.items()
+                    )
+                )
             print(f"{name:<32}{dt * 1e3:>4g}ms{errs[0]:>10.1e}{errs[1]:>10.1e}", flush=True)
     sim.KINK_TERMS = 1
 

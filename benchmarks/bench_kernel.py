@@ -30,8 +30,12 @@ KI = (8.9908, 8.1478)
 KD = (2.9089, 1.0651)
 T_END = 60.0
 # D, M, R, B, Tg, Tt per area
-P = np.array([[0.015, 0.1667, 3.0, 0.015 + 1 / 3.0, 0.08, 0.4],
-              [0.016, 0.2017, 2.73, 0.016 + 1 / 2.73, 0.06, 0.44]])
+P = np.array(
+    [
+        [0.015, 0.1667, 3.0, 0.015 + 1 / 3.0, 0.08, 0.4],
+        [0.016, 0.2017, 2.73, 0.016 + 1 / 2.73, 0.06, 0.44],
+    ]
+)
 KS = 2 * math.pi * 0.2
 HW = 0.0005
 RATE = 0.1
@@ -101,7 +105,7 @@ def py_rhs(t, x):
     dx[10] = KS * (x[0] - x[5])
     for i in range(2):
         o = 5 * i
-        f, pg, pm, xi, xf = x[o:o + 5]
+        f, pg, pm, xi, xf = x[o : o + 5]
         pt = ptie if i == 0 else -ptie
         ace = P[i, 3] * f + pt
         u = -(KP[i] * ace + KI[i] * xi + KD[i] * NF * (ace - xf))
@@ -150,16 +154,24 @@ def main() -> None:
         th = best_of(lambda: hand_rk4(dt, n, P, kp, ki, kd))  # noqa: B023
         jh = hand_rk4(dt, n, P, kp, ki, kd)
         sc = Scenario(t_end=T_END, dt=dt, loads=[LoadStep(area=1, size=0.01, at=1.0)])
-        case = lfckit.Case(system=sysm, controller=pid, scenario=sc, metrics=lfckit.load_case(
-            "paper-case2-pid").metrics.model_copy(update={"window": None, "windows": []}))
+        case = lfckit.Case(
+            system=sysm,
+            controller=pid,
+            scenario=sc,
+            metrics=lfckit.load_case("paper-case2-pid").metrics.model_copy(
+                update={"window": None, "windows": []}
+            ),
+        )
         batch = [case] * n_batch
         lfckit.simulate_batch(batch[:2])
         tb = best_of(lambda: lfckit.simulate_batch(batch)) / n_batch  # noqa: B023
         jb = lfckit.simulate_batch(batch[:1])[0].J()["IAE"]
         rows.append((dt, th, jh, tb, jb))
-        print(f"dt={dt * 1e3:.0f} ms  hand RK4 {th * 1e3:7.3f} ms (J err {abs(jh / j_ref - 1):.1e})"
-              f"   lfckit batch-{n_batch} {tb * 1e3:7.3f} ms/sim (J err {abs(jb / j_ref - 1):.1e})"
-              f"   lfckit/hand = {tb / th:.2f}")
+        print(
+            f"dt={dt * 1e3:.0f} ms  hand RK4 {th * 1e3:7.3f} ms (J err {abs(jh / j_ref - 1):.1e})"
+            f"   lfckit batch-{n_batch} {tb * 1e3:7.3f} ms/sim (J err {abs(jb / j_ref - 1):.1e})"
+            f"   lfckit/hand = {tb / th:.2f}"
+        )
     for rtol in (1e-4, 1e-5, 1e-6, 1e-7, 1e-8):
         ts = best_of(lambda: run_solve_ivp(rtol), repeat=2)  # noqa: B023
         js = run_solve_ivp(rtol)
@@ -170,16 +182,25 @@ def main() -> None:
 
     ctrls = {
         "pid": pid,
-        "cdm-opt": CDMController(ac=[[0.0014, 2.0318, 0.0], [0.0027, 3.9521, 0.0]],
-                                 bc=[[6.9261, 12.4314, 20.5126], [11.917, 23.1225, 39.9347]]),
-        "fuzzy": FuzzyPIPDController(ke=[0.7514, 0.4311], kde=[0.3033, 0.3074],
-                                     kpi=[3.3655, 6.0457], kpd=[2.1726, 7.9261]),
+        "cdm-opt": CDMController(
+            ac=[[0.0014, 2.0318, 0.0], [0.0027, 3.9521, 0.0]],
+            bc=[[6.9261, 12.4314, 20.5126], [11.917, 23.1225, 39.9347]],
+        ),
+        "fuzzy": FuzzyPIPDController(
+            ke=[0.7514, 0.4311], kde=[0.3033, 0.3074], kpi=[3.3655, 6.0457], kpd=[2.1726, 7.9261]
+        ),
     }
     sc = Scenario(t_end=T_END, dt=0.005, loads=[LoadStep(area=1, size=0.01, at=1.0)])
     base = None
     for name, ctrl in ctrls.items():
-        cases = [lfckit.Case(system=sysm, controller=ctrl, scenario=sc,
-                             metrics=lfckit.load_case("paper-case2-pid").metrics)] * n_batch
+        cases = [
+            lfckit.Case(
+                system=sysm,
+                controller=ctrl,
+                scenario=sc,
+                metrics=lfckit.load_case("paper-case2-pid").metrics,
+            )
+        ] * n_batch
         lfckit.simulate_batch(cases[:2])
         t = best_of(lambda: lfckit.simulate_batch(cases)) / n_batch  # noqa: B023
         base = base or t

@@ -25,11 +25,13 @@ def _objective_time(x: np.ndarray) -> float:
     return time.perf_counter() - t0
 
 
-def overhead_per_iteration(name: str, pop: int, dim: int, iters: int, seed: int,
-                           options: dict | None = None) -> float:
+def overhead_per_iteration(
+    name: str, pop: int, dim: int, iters: int, seed: int, options: dict | None = None
+) -> float:
     """Seconds per iteration spent in ask()+tell() (excluding the objective)."""
-    opt = OPTIMIZERS[name]([-1.0] * dim, [1.0] * dim, pop_size=pop, max_iter=iters, rng=seed,
-                           **(options or {}))
+    opt = OPTIMIZERS[name](
+        [-1.0] * dim, [1.0] * dim, pop_size=pop, max_iter=iters, rng=seed, **(options or {})
+    )
     x = opt.ask()
     opt.tell(np.sum(x, axis=1))  # iteration 0 (initial population) not timed
     t_obj = 0.0
@@ -47,18 +49,23 @@ def main() -> None:
     parser.add_argument("--dim", type=int, default=7)
     parser.add_argument("--iters", type=int, default=200)
     parser.add_argument("--repeats", type=int, default=5)
-    parser.add_argument("--sim-ms", type=float, default=1.0,
-                        help="assumed simulation time per candidate, ms")
+    parser.add_argument(
+        "--sim-ms", type=float, default=1.0, help="assumed simulation time per candidate, ms"
+    )
     args = parser.parse_args()
     cases = [(name, name, None) for name in OPTIMIZERS]
     cases.insert(1, ("wca", "wca (sequential)", {"order": "sequential"}))
     batch_ms = args.sim_ms * args.pop
-    print(f"pop_size={args.pop}, d={args.dim}, {args.iters} iterations, best of "
-          f"{args.repeats}; batch simulation assumed {batch_ms:.0f} ms/iteration")
+    print(
+        f"pop_size={args.pop}, d={args.dim}, {args.iters} iterations, best of "
+        f"{args.repeats}; batch simulation assumed {batch_ms:.0f} ms/iteration"
+    )
     print(f"{'optimizer':18s} {'us/iteration':>14s} {'% of batch sim':>15s}")
     for name, label, options in cases:
-        best = min(overhead_per_iteration(name, args.pop, args.dim, args.iters, seed, options)
-                   for seed in range(args.repeats))
+        best = min(
+            overhead_per_iteration(name, args.pop, args.dim, args.iters, seed, options)
+            for seed in range(args.repeats)
+        )
         us = best * 1e6
         print(f"{label:18s} {us:14.1f} {100 * us / (batch_ms * 1e3):14.2f}%")
 

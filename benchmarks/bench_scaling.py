@@ -38,18 +38,24 @@ from lfckit.system.presets import paper_two_area, thermal_hydro_gas_two_area
 
 def big_system() -> System:
     units = thermal_hydro_gas_two_area(nonlinear=True).areas[0].units
-    areas = [Area(Kps=68.9566, Tps=11.49, B=0.4312, units=units, name=f"area {i}")
-             for i in (1, 2, 3)]
-    tls = [TieLine(between=(1, 2), Ks=0.0433), TieLine(between=(2, 3), Ks=0.0433),
-           TieLine(between=(1, 3), Ks=0.0433)]
+    areas = [
+        Area(Kps=68.9566, Tps=11.49, B=0.4312, units=units, name=f"area {i}") for i in (1, 2, 3)
+    ]
+    tls = [
+        TieLine(between=(1, 2), Ks=0.0433),
+        TieLine(between=(2, 3), Ks=0.0433),
+        TieLine(between=(1, 3), Ks=0.0433),
+    ]
     return System(areas=areas, tie_lines=tls)
 
 
 def ring_system(n: int) -> System:
     """``n`` areas like :func:`big_system` in a ring of tie-lines."""
     units = thermal_hydro_gas_two_area(nonlinear=True).areas[0].units
-    areas = [Area(Kps=68.9566, Tps=11.49, B=0.4312, units=units, name=f"area {i}")
-             for i in range(1, n + 1)]
+    areas = [
+        Area(Kps=68.9566, Tps=11.49, B=0.4312, units=units, name=f"area {i}")
+        for i in range(1, n + 1)
+    ]
     tls = [TieLine(between=(i, i % n + 1), Ks=0.0433) for i in range(1, n + 1)]
     return System(areas=areas, tie_lines=tls)
 
@@ -60,12 +66,19 @@ def main() -> None:
     ap.add_argument("--dt", type=float, default=0.005, help="step, s (default 5 ms)")
     ap.add_argument("--t-end", type=float, default=60.0, help="horizon, s (default 60)")
     ap.add_argument("--repeat", type=int, default=5)
-    ap.add_argument("--rings", type=int, nargs="*", default=[5, 8],
-                    help="also time rings of this many such areas, one pass (default 5 8)")
+    ap.add_argument(
+        "--rings",
+        type=int,
+        nargs="*",
+        default=[5, 8],
+        help="also time rings of this many such areas, one pass (default 5 8)",
+    )
     a = ap.parse_args()
     sc = Scenario(t_end=a.t_end, dt=a.dt, loads=[LoadStep(area=1, size=0.01, at=1.0)])
-    pid = [PIDController(kp=[3.88 + 0.01 * k, 4.44], ki=[8.99, 8.15], kd=[2.91, 1.07])
-           for k in range(a.members)]
+    pid = [
+        PIDController(kp=[3.88 + 0.01 * k, 4.44], ki=[8.99, 8.15], kd=[2.91, 1.07])
+        for k in range(a.members)
+    ]
     pi = [PIController(kp=[0.02 + 1e-4 * k] * 3, ki=[0.2] * 3) for k in range(a.members)]
     cases = {
         "paper two-area (PID, GRC+GDB)": (paper_two_area(), pid),
@@ -87,18 +100,22 @@ def main() -> None:
                 t0 = time.perf_counter()
                 simulate_members(ms, store=False, slopes=slopes)
                 best[label, mode] = min(best[label, mode], time.perf_counter() - t0)
-    print(f"{a.members} members per batch, {a.t_end:g} s at dt = {a.dt * 1e3:g} ms, "
-          f"best of {a.repeat}")
+    print(
+        f"{a.members} members per batch, {a.t_end:g} s at dt = {a.dt * 1e3:g} ms, "
+        f"best of {a.repeat}"
+    )
     print(f"{'case':<33}{'states':>7}{'channels':>9}{'pass ms':>9}{'auto ms':>9}{'rerun':>7}")
     nx = {}
     for label, (sysm, ctrls) in cases.items():
         core = assemble([sysm], [ctrls[0]])
         nx[label] = core.nx
         nsat = int(np.sum(core.ch_kind == CH_SAT))
-        print(f"{label:<33}{core.nx:>7}{core.ch_kind.size:>9}"
-              f"{best[label, 'pass'] / a.members * 1e3:>9.3f}"
-              f"{best[label, 'auto'] / a.members * 1e3:>9.3f}"
-              f"{reruns[label] * 100 if nsat else 0:>6.0f}%")
+        print(
+            f"{label:<33}{core.nx:>7}{core.ch_kind.size:>9}"
+            f"{best[label, 'pass'] / a.members * 1e3:>9.3f}"
+            f"{best[label, 'auto'] / a.members * 1e3:>9.3f}"
+            f"{reruns[label] * 100 if nsat else 0:>6.0f}%"
+        )
     p, lit, big = list(cases)
     ratio_x = nx[big] / nx[p]
 
@@ -111,7 +128,7 @@ def main() -> None:
     r_pass = best[big, "pass"] / best[p, "pass"]
     r_like = best[big, "auto"] / best[lit, "auto"]
     r_mixed = best[big, "auto"] / best[p, "auto"]
-    print(f"state ratio {ratio_x:.2f} (squared {ratio_x ** 2:.2f})")
+    print(f"state ratio {ratio_x:.2f} (squared {ratio_x**2:.2f})")
     print(f"one pass, big / paper:                {r_pass:.2f} ({verdict(r_pass)} linear)")
     print(f"default, big / paper-literal (both rerun): {r_like:.2f} ({verdict(r_like)} linear)")
     print(f"default, big / paper (only big reruns):   {r_mixed:.2f} ({verdict(r_mixed)} linear)")
@@ -127,9 +144,11 @@ def main() -> None:
             t = min(t, time.perf_counter() - t0)
         nxr = assemble([sysm], [ctrls[0]]).nx
         r = t / best[p, "pass"]
-        print(f"ring of {n} such areas ({nxr} states): one pass {t / a.members * 1e3:.3f} ms, "
-              f"{r:.2f}x the paper case for {nxr / nx[p]:.2f}x the states "
-              f"({verdict_n(r, nxr / nx[p])} linear)")
+        print(
+            f"ring of {n} such areas ({nxr} states): one pass {t / a.members * 1e3:.3f} ms, "
+            f"{r:.2f}x the paper case for {nxr / nx[p]:.2f}x the states "
+            f"({verdict_n(r, nxr / nx[p])} linear)"
+        )
 
 
 if __name__ == "__main__":

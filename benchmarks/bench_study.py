@@ -42,23 +42,48 @@ def cpu_run(task: RunTask) -> dict:
             i = int(np.argmin(f))
             if f[i] < best:
                 best, x = float(f[i]), cand[i]
-        history.append({"iteration": it, "best": best, "mean": float(f.mean()),
-                        "evaluations": nfev, "time": time.perf_counter() - t0})
+        history.append(
+            {
+                "iteration": it,
+                "best": best,
+                "mean": float(f.mean()),
+                "evaluations": nfev,
+                "time": time.perf_counter() - t0,
+            }
+        )
     return {"fun": best, "x": x, "nfev": nfev, "nit": task.iters, "history": history}
 
 
 def make_spec(runs: int, steps: int) -> StudySpec:
-    return StudySpec(name="bench", case="none", optimizers=["ga", "pso", "wca"],
-                     runs=max(1, runs // 3), seed=1, pop=32, iters=20,
-                     options={name: {"steps": steps} for name in ("ga", "pso", "wca")})
+    return StudySpec(
+        name="bench",
+        case="none",
+        optimizers=["ga", "pso", "wca"],
+        runs=max(1, runs // 3),
+        seed=1,
+        pop=32,
+        iters=20,
+        options={name: {"steps": steps} for name in ("ga", "pso", "wca")},
+    )
 
 
 def calibrate(seconds: float) -> int:
     """Steps per iteration so that one run takes about ``seconds``."""
     probe = make_spec(3, 20)
-    task = RunTask(index=0, task_id="probe", optimizer="ga", run=0, grid_index=None,
-                   overrides={}, case="", pop=probe.pop, iters=probe.iters,
-                   options={"steps": 20}, entropy=0, spawn_key=(0,))
+    task = RunTask(
+        index=0,
+        task_id="probe",
+        optimizer="ga",
+        run=0,
+        grid_index=None,
+        overrides={},
+        case="",
+        pop=probe.pop,
+        iters=probe.iters,
+        options={"steps": 20},
+        entropy=0,
+        spawn_key=(0,),
+    )
     cpu_run(task)  # warm-up
     start = time.perf_counter()
     cpu_run(task)
@@ -70,8 +95,9 @@ def _noop() -> int:
     return os.getpid()
 
 
-def timed(label: str, spec: StudySpec, root: Path, **executor: int) -> tuple[float, float,
-                                                                           list[float]]:
+def timed(
+    label: str, spec: StudySpec, root: Path, **executor: int
+) -> tuple[float, float, list[float]]:
     """Wall time of the whole study and of its run phase (workers already started)."""
     start = time.perf_counter()
     if executor:
@@ -89,9 +115,11 @@ def timed(label: str, spec: StudySpec, root: Path, **executor: int) -> tuple[flo
     wall = time.perf_counter() - start
     assert result.complete, result.failures
     mean_run = float(np.mean([r.runtime_s for r in result.records]))
-    print(f"{label:>12}: wall {wall:6.2f} s, of which start-up {ready - start:5.2f} s, runs "
-          f"{done - ready:6.2f} s  ({len(result.records)} runs, mean run {mean_run:.2f} s)",
-          flush=True)
+    print(
+        f"{label:>12}: wall {wall:6.2f} s, of which start-up {ready - start:5.2f} s, runs "
+        f"{done - ready:6.2f} s  ({len(result.records)} runs, mean run {mean_run:.2f} s)",
+        flush=True,
+    )
     return wall, done - ready, [r.fun for r in result.records]
 
 
@@ -107,8 +135,11 @@ def bare_pool(spec: StudySpec, workers: int) -> float:
         start = time.perf_counter()
         pool.map(cpu_run, tasks, chunksize=1)
         wall = time.perf_counter() - start
-    print(f"{'bare pool':>12}: runs {wall:6.2f} s  (multiprocessing.Pool.map, no study "
-          "machinery: the ceiling on this machine now)", flush=True)
+    print(
+        f"{'bare pool':>12}: runs {wall:6.2f} s  (multiprocessing.Pool.map, no study "
+        "machinery: the ceiling on this machine now)",
+        flush=True,
+    )
     return wall
 
 
@@ -125,9 +156,11 @@ def main() -> None:
     args = parser.parse_args()
     steps = calibrate(args.seconds)
     spec = make_spec(args.runs, steps)
-    print(f"{spec.n_tasks()} runs of ~{args.seconds:g} s ({steps} steps x {spec.iters + 1} "
-          f"iterations), {args.workers} workers, {os.cpu_count()} cores, load average "
-          f"{os.getloadavg()[0]:.2f}")
+    print(
+        f"{spec.n_tasks()} runs of ~{args.seconds:g} s ({steps} steps x {spec.iters + 1} "
+        f"iterations), {args.workers} workers, {os.cpu_count()} cores, load average "
+        f"{os.getloadavg()[0]:.2f}"
+    )
     with tempfile.TemporaryDirectory(prefix="lfckit-bench-") as tmp:
         root = Path(tmp)
         serial, _, ref = timed("serial", spec, root)
@@ -139,8 +172,11 @@ def main() -> None:
         for label, kwargs in backends:
             wall, runs, funs = timed(label, spec, root, **kwargs)
             assert funs == ref, f"{label} changed the numbers"
-            print(f"{'':>12}  speedup {serial / wall:.2f}x overall, {serial / runs:.2f}x "
-                  "once the workers are up")
+            print(
+                f"{'':>12}  speedup {serial / wall:.2f}x overall, {serial / runs:.2f}x "
+                "once the workers are up"
+            )
+
 
 if __name__ == "__main__":
     main()

@@ -49,8 +49,13 @@ def replay(problem: RecordingProblem) -> float:
     """Time the recorded batches again, simulator only (same members, same settings)."""
     t0 = time.perf_counter()
     for members in problem.batches:
-        simulate_members(members, windows=[problem.window], store=False,
-                         signals=list(problem.signals), xmax=problem.xmax)
+        simulate_members(
+            members,
+            windows=[problem.window],
+            store=False,
+            signals=list(problem.signals),
+            xmax=problem.xmax,
+        )
     return time.perf_counter() - t0
 
 
@@ -66,11 +71,15 @@ def main() -> None:
     warm = TuningProblem.from_case(case)
     warm.evaluate(np.vstack([warm.x_case(), warm.lower, warm.upper]))  # compile / warm caches
     j_paper = warm.evaluate(warm.x_case()[None])[0]
-    print(f"case {args.case}: {warm.dim} variables {list(warm.names)}, "
-          f"{len(warm.scenarios)} scenarios, dt {warm.dt * 1e3:g} ms, horizon "
-          f"{warm.scenarios[0].t_end:g} s; J(paper optimum) = {j_paper:.5f}")
-    print(f"{'seed':>4} {'J':>9} {'J@1ms':>9} {'wall s':>7} {'in sim s':>8} {'replay s':>8} "
-          f"{'ovh/in':>7} {'ovh/replay':>10} {'members':>8} {'penal.':>6}")
+    print(
+        f"case {args.case}: {warm.dim} variables {list(warm.names)}, "
+        f"{len(warm.scenarios)} scenarios, dt {warm.dt * 1e3:g} ms, horizon "
+        f"{warm.scenarios[0].t_end:g} s; J(paper optimum) = {j_paper:.5f}"
+    )
+    print(
+        f"{'seed':>4} {'J':>9} {'J@1ms':>9} {'wall s':>7} {'in sim s':>8} {'replay s':>8} "
+        f"{'ovh/in':>7} {'ovh/replay':>10} {'members':>8} {'penal.':>6}"
+    )
     js, walls, ratios = [], [], []
     for seed in args.seeds:
         prob = RecordingProblem(case, warm.spec)
@@ -86,15 +95,21 @@ def main() -> None:
         js.append(res.fun)
         walls.append(wall)
         ratios.append(r_replay)
-        print(f"{seed:>4} {res.fun:>9.5f} {check:>9.5f} {wall:>7.1f} {sim_in:>8.1f} "
-              f"{t_replay:>8.1f} {r_in:>7.1%} {r_replay:>10.1%} {n_members:>8} "
-              f"{res.n_penalized:>6}")
+        print(
+            f"{seed:>4} {res.fun:>9.5f} {check:>9.5f} {wall:>7.1f} {sim_in:>8.1f} "
+            f"{t_replay:>8.1f} {r_in:>7.1%} {r_replay:>10.1%} {n_members:>8} "
+            f"{res.n_penalized:>6}"
+        )
         print("     x =", {k: round(v, 4) for k, v in res.x.items()})
-    print(f"WCA over {len(js)} seed(s): min {min(js):.5f}, mean {statistics.fmean(js):.5f}, "
-          f"max {max(js):.5f}; wall {statistics.fmean(walls):.1f} s/run; overhead vs the "
-          f"replayed simulations {statistics.fmean(ratios):.1%}")
-    print(f"paper Table 3 (WCA, 10 runs): min {PAPER_WCA['min']}, mean {PAPER_WCA['mean']}, "
-          f"max {PAPER_WCA['max']}")
+    print(
+        f"WCA over {len(js)} seed(s): min {min(js):.5f}, mean {statistics.fmean(js):.5f}, "
+        f"max {max(js):.5f}; wall {statistics.fmean(walls):.1f} s/run; overhead vs the "
+        f"replayed simulations {statistics.fmean(ratios):.1%}"
+    )
+    print(
+        f"paper Table 3 (WCA, 10 runs): min {PAPER_WCA['min']}, mean {PAPER_WCA['mean']}, "
+        f"max {PAPER_WCA['max']}"
+    )
 
 
 if __name__ == "__main__":

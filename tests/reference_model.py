@@ -29,15 +29,25 @@ def _load(scenario: Scenario, na: int, t: float) -> np.ndarray:
             end = ld.until if ld.until is not None else math.inf
             if ld.at <= t < end:
                 w[ld.area - 1] += ld.offset + ld.amplitude * math.sin(
-                    2 * math.pi * ld.frequency * (t - ld.at) + ld.phase)
+                    2 * math.pi * ld.frequency * (t - ld.at) + ld.phase
+                )
         else:
             raise NotImplementedError(type(ld).__name__)
     return w
 
 
-def reference(system: System, ctrl, scenario: Scenario, *, windows=((0.0, None),),
-              rtol: float = 1e-10, atol: float = 1e-13, max_step: float = 2e-3,
-              method: str = "LSODA", signals=("df", "dptie")):
+def reference(
+    system: System,
+    ctrl,
+    scenario: Scenario,
+    *,
+    windows=((0.0, None),),
+    rtol: float = 1e-10,
+    atol: float = 1e-13,
+    max_step: float = 2e-3,
+    method: str = "LSODA",
+    signals=("df", "dptie"),
+):
     """Return {signal: {index: value}} per window, from solve_ivp.
 
     Per area the states are Δf, ΔPg, ΔPm, xg (describing-function governor), ∫ACE, the PID
@@ -77,7 +87,7 @@ def reference(system: System, ctrl, scenario: Scenario, *, windows=((0.0, None),
             dx[per * na + k] = ks * (x[per * i] - x[per * j])
         sig = {}
         for i, a in enumerate(A):
-            f, pg, pm, xg, xi, xf, bm = x[per * i: per * i + 7]
+            f, pg, pm, xg, xi, xf, bm = x[per * i : per * i + 7]
             ace = a.B * f + ptie[i]
             dx[per * i + 4] = ace
             dx[per * i + 5] = n_f * (ace - xf)
@@ -123,14 +133,14 @@ def reference(system: System, ctrl, scenario: Scenario, *, windows=((0.0, None),
         return dx
 
     x = np.zeros(base + nidx)
-    breaks = sorted({0.0, t_end, *[ld.at for ld in scenario.loads],
-                     *[w for ab in wins for w in ab]})
+    breaks = sorted(
+        {0.0, t_end, *[ld.at for ld in scenario.loads], *[w for ab in wins for w in ab]}
+    )
     breaks = [b for b in breaks if 0 <= b <= t_end]
     for ta, tb in itertools.pairwise(breaks):
         if tb <= ta:
             continue
-        sol = solve_ivp(rhs, (ta, tb), x, method=method, rtol=rtol, atol=atol,
-                        max_step=max_step)
+        sol = solve_ivp(rhs, (ta, tb), x, method=method, rtol=rtol, atol=atol, max_step=max_step)
         assert sol.success, sol.message
         x = sol.y[:, -1]
     out = []
@@ -138,6 +148,6 @@ def reference(system: System, ctrl, scenario: Scenario, *, windows=((0.0, None),
         d = {}
         for q, nm in enumerate(names):
             o = base + 4 * (wi * len(names) + q)
-            d[nm] = dict(zip(("ISE", "ITSE", "IAE", "ITAE"), x[o: o + 4], strict=True))
+            d[nm] = dict(zip(("ISE", "ITSE", "IAE", "ITAE"), x[o : o + 4], strict=True))
         out.append(d)
     return out

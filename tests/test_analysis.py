@@ -44,11 +44,22 @@ def unit_tf(u):
     if u.type == "reheat":
         return (u.Kr * u.Tr * s + 1) / ((u.Tg * s + 1) * (u.Tt * s + 1) * (u.Tr * s + 1))
     if u.type == "hydro":
-        return ((u.Tr * s + 1) / (u.Rt / u.R * u.Tr * s + 1) / (u.Tg * s + 1)
-                * (1 - u.Tw * s) / (1 + 0.5 * u.Tw * s))
+        return (
+            (u.Tr * s + 1)
+            / (u.Rt / u.R * u.Tr * s + 1)
+            / (u.Tg * s + 1)
+            * (1 - u.Tw * s)
+            / (1 + 0.5 * u.Tw * s)
+        )
     if u.type == "gas":
-        return ((u.X * s + 1) / (u.Y * s + 1) / (u.c + u.b * s) * (1 - u.T_CR * s)
-                / (1 + u.T_F * s) / (1 + u.T_CD * s))
+        return (
+            (u.X * s + 1)
+            / (u.Y * s + 1)
+            / (u.c + u.b * s)
+            * (1 - u.T_CR * s)
+            / (1 + u.T_F * s)
+            / (1 + u.T_CD * s)
+        )
     raise ValueError(u.type)
 
 
@@ -57,47 +68,81 @@ def closed_loop_by_interconnect(system: System, ks: list):
     blocks = []
     na = system.n_areas
     for i, a in enumerate(system.areas, start=1):
-        blocks.append(control.tf2ss(control.tf([1.0], [a.M, a.D]), inputs=f"acc{i}",
-                                    outputs=f"df{i}", name=f"P{i}"))
-        blocks.append(control.summing_junction([f"pm{i}", f"-load{i}", f"-ptie{i}"], f"acc{i}",
-                                               name=f"swing{i}"))
+        blocks.append(
+            control.tf2ss(
+                control.tf([1.0], [a.M, a.D]), inputs=f"acc{i}", outputs=f"df{i}", name=f"P{i}"
+            )
+        )
+        blocks.append(
+            control.summing_junction(
+                [f"pm{i}", f"-load{i}", f"-ptie{i}"], f"acc{i}", name=f"swing{i}"
+            )
+        )
         blocks.append(control.summing_junction([f"bdf{i}", f"ptie{i}"], f"ace{i}", name=f"ace{i}"))
-        blocks.append(control.tf2ss(control.tf([a.B], [1.0]), inputs=f"df{i}", outputs=f"bdf{i}",
-                                    name=f"B{i}"))
+        blocks.append(
+            control.tf2ss(
+                control.tf([a.B], [1.0]), inputs=f"df{i}", outputs=f"bdf{i}", name=f"B{i}"
+            )
+        )
         blocks.append(control.tf2ss(ks[i - 1], inputs=f"ace{i}", outputs=f"u{i}", name=f"K{i}"))
         pms = []
         for j, u in enumerate(a.unit_list, start=1):
             tag = f"{i}_{j}"
-            blocks.append(control.tf2ss(control.tf([u.alpha], [1.0]), inputs=f"u{i}",
-                                        outputs=f"au{tag}", name=f"alpha{tag}"))
-            blocks.append(control.tf2ss(control.tf([1 / u.R], [1.0]), inputs=f"df{i}",
-                                        outputs=f"dr{tag}", name=f"droop{tag}"))
-            blocks.append(control.summing_junction([f"au{tag}", f"-dr{tag}"], f"e{tag}",
-                                                   name=f"gin{tag}"))
-            blocks.append(control.tf2ss(unit_tf(u), inputs=f"e{tag}", outputs=f"pm{tag}",
-                                        name=f"G{tag}"))
+            blocks.append(
+                control.tf2ss(
+                    control.tf([u.alpha], [1.0]),
+                    inputs=f"u{i}",
+                    outputs=f"au{tag}",
+                    name=f"alpha{tag}",
+                )
+            )
+            blocks.append(
+                control.tf2ss(
+                    control.tf([1 / u.R], [1.0]),
+                    inputs=f"df{i}",
+                    outputs=f"dr{tag}",
+                    name=f"droop{tag}",
+                )
+            )
+            blocks.append(
+                control.summing_junction([f"au{tag}", f"-dr{tag}"], f"e{tag}", name=f"gin{tag}")
+            )
+            blocks.append(
+                control.tf2ss(unit_tf(u), inputs=f"e{tag}", outputs=f"pm{tag}", name=f"G{tag}")
+            )
             pms.append(f"pm{tag}")
         blocks.append(control.summing_junction(pms, f"pm{i}", name=f"pmsum{i}"))
     ptie_in: dict[int, list[str]] = {i: [] for i in range(1, na + 1)}
     for t_i, tl in enumerate(system.tie_lines):
         i, j = tl.between
         blocks.append(control.summing_junction([f"df{i}", f"-df{j}"], f"dd{t_i}", name=f"dd{t_i}"))
-        blocks.append(control.tf2ss(control.tf([tl.Ks], [1.0, 0.0]), inputs=f"dd{t_i}",
-                                    outputs=f"p{t_i}", name=f"tie{t_i}"))
+        blocks.append(
+            control.tf2ss(
+                control.tf([tl.Ks], [1.0, 0.0]),
+                inputs=f"dd{t_i}",
+                outputs=f"p{t_i}",
+                name=f"tie{t_i}",
+            )
+        )
         ptie_in[i].append(f"p{t_i}")
         ptie_in[j].append(f"-p{t_i}")
     for i, ins in ptie_in.items():
         blocks.append(control.summing_junction(ins, f"ptie{i}", name=f"ptiesum{i}"))
-    return control.interconnect(blocks, inplist=[f"load{i}" for i in range(1, na + 1)],
-                                outlist=[f"df{i}" for i in range(1, na + 1)])
+    return control.interconnect(
+        blocks,
+        inplist=[f"load{i}" for i in range(1, na + 1)],
+        outlist=[f"df{i}" for i in range(1, na + 1)],
+    )
 
 
 def test_paper_pid_eigenvalues_equal_python_control_poles():
     sysm = paper_two_area(grc=None, gdb=None)
     ctrl = PIDController(kp=[3.883, 4.442], ki=[8.9908, 8.1478], kd=[2.9089, 1.0651], n=100.0)
     s = control.tf("s")
-    ks = [-(c_kp + c_ki / s + c_kd * 100 * s / (s + 100))
-          for c_kp, c_ki, c_kd in zip(ctrl.kp, ctrl.ki, ctrl.kd, strict=True)]
+    ks = [
+        -(c_kp + c_ki / s + c_kd * 100 * s / (s + 100))
+        for c_kp, c_ki, c_kd in zip(ctrl.kp, ctrl.ki, ctrl.kd, strict=True)
+    ]
     cl = closed_loop_by_interconnect(sysm, ks)
     lam = linearize(sysm, ctrl).poles()
     err = match(lam, np.linalg.eigvals(cl.A))
@@ -192,8 +237,9 @@ def test_repeated_real_modes_are_reported_real():
     from lfckit.system.presets import thermal_hydro_gas_two_area
 
     # with the 50 ms delay's Padé states LAPACK returns −5 ± 3e-15j (checked)
-    modes = modal_analysis(linearize(thermal_hydro_gas_two_area(delay=0.05),
-                                     IController(ki=[0.25, 0.25])))
+    modes = modal_analysis(
+        linearize(thermal_hydro_gas_two_area(delay=0.05), IController(ki=[0.25, 0.25]))
+    )
     lam = modes.eigenvalues
     near5 = lam[np.abs(lam + 5.0) < 1e-6]
     assert near5.size >= 2 and np.all(near5.imag == 0.0)

@@ -67,8 +67,16 @@ def test_json_contract(tmp_path, capsys):
     d = json.loads(out)
     assert set(d["J"]) == {"ISE", "ITSE", "IAE", "ITAE"}
     for sig in ("df1", "df2", "dptie1", "dpm1", "u1", "u2"):
-        assert set(d["signals"][sig]) == {"ISE", "ITSE", "IAE", "ITAE", "settling_time",
-                                          "overshoot", "undershoot", "final"}
+        assert set(d["signals"][sig]) == {
+            "ISE",
+            "ITSE",
+            "IAE",
+            "ITAE",
+            "settling_time",
+            "overshoot",
+            "undershoot",
+            "final",
+        }
     assert d["J"]["IAE"] == pytest.approx(d["signals"]["df1"]["IAE"] + d["signals"]["df2"]["IAE"])
 
 
@@ -95,18 +103,26 @@ def test_sweep_rows_as_batch(tmp_path, capsys):
 
 
 BAD = {
-    "missing key": (GOOD.replace('kp = [3.883, 4.442]\n', ""), "controller.kp", "missing"),
-    "unknown key": (GOOD.replace("[scenario]", "[scenario]\nhorizon = 3"), "scenario.horizon",
-                    "unknown key"),
-    "negative time constant": (AREAS.format(tg="-0.08", other=2), "system.areas[1].Tg",
-                               "greater than 0"),
+    "missing key": (GOOD.replace("kp = [3.883, 4.442]\n", ""), "controller.kp", "missing"),
+    "unknown key": (
+        GOOD.replace("[scenario]", "[scenario]\nhorizon = 3"),
+        "scenario.horizon",
+        "unknown key",
+    ),
+    "negative time constant": (
+        AREAS.format(tg="-0.08", other=2),
+        "system.areas[1].Tg",
+        "greater than 0",
+    ),
     "zero time constant": (AREAS.format(tg="0.0", other=2), "Tg", "greater than 0"),
     "nan": (AREAS.format(tg="nan", other=2), "Tg", "finite"),
     "tie-line to missing area": (AREAS.format(tg="0.08", other=3), "tie_lines", "area 3"),
-    "per-area list length": (GOOD.replace("kp = [3.883, 4.442]", "kp = [3.883]"), "controller",
-                             "kp"),
-    "unknown controller type": (GOOD.replace('type = "pid"', 'type = "lqr"'), "controller",
-                                "type"),
+    "per-area list length": (
+        GOOD.replace("kp = [3.883, 4.442]", "kp = [3.883]"),
+        "controller",
+        "kp",
+    ),
+    "unknown controller type": (GOOD.replace('type = "pid"', 'type = "lqr"'), "controller", "type"),
     "not toml": ("[system\npreset=", "", "invalid TOML"),
 }
 
@@ -141,7 +157,11 @@ def test_missing_file_and_directory(tmp_path, capsys):
 def test_console_script_no_traceback(tmp_path):
     p = tmp_path / "case.toml"
     p.write_text(AREAS.format(tg="-1", other=2), encoding="utf-8")
-    r = subprocess.run([sys.executable, "-m", "lfckit.cli", "simulate", str(p)],
-                       capture_output=True, text=True, timeout=120)
+    r = subprocess.run(
+        [sys.executable, "-m", "lfckit.cli", "simulate", str(p)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert r.returncode == 2
     assert "Traceback" not in r.stderr and "Tg" in r.stderr

@@ -73,9 +73,21 @@ def test_sigkill_then_resume_equals_uninterrupted(tmp_path, capsys):
     ref = tmp_path / "ref"
     assert main(["study", str(study), "--out", str(ref), "--workers", "1"]) == 0
     out = tmp_path / "killed"
-    proc = subprocess.Popen([sys.executable, "-m", "lfckit.cli", "study", str(study), "--out",
-                             str(out), "--workers", "1"], stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "lfckit.cli",
+            "study",
+            str(study),
+            "--out",
+            str(out),
+            "--workers",
+            "1",
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     deadline = time.time() + 120
     while time.time() < deadline:
         done = list((out / "runs").rglob("run_*.json")) if (out / "runs").exists() else []
@@ -96,8 +108,7 @@ def test_sigkill_then_resume_equals_uninterrupted(tmp_path, capsys):
 
 def test_bad_optimizer_settings_refused_up_front(tmp_path, capsys):
     study = _write(tmp_path)
-    study.write_text(STUDY.format(case="case.toml").replace("pop = 8", "pop = 4"),
-                     encoding="utf-8")
+    study.write_text(STUDY.format(case="case.toml").replace("pop = 8", "pop = 4"), encoding="utf-8")
     assert main(["study", str(study), "--out", str(tmp_path / "x")]) == 2
     err = capsys.readouterr().err
     assert "pop_size" in err and not (tmp_path / "x").exists()
@@ -105,8 +116,9 @@ def test_bad_optimizer_settings_refused_up_front(tmp_path, capsys):
 
 def test_bad_study_file(tmp_path, capsys):
     study = _write(tmp_path)
-    study.write_text(STUDY.format(case="case.toml").replace("runs = 3", "runs = 0"),
-                     encoding="utf-8")
+    study.write_text(
+        STUDY.format(case="case.toml").replace("runs = 3", "runs = 0"), encoding="utf-8"
+    )
     assert main(["study", str(study), "--out", str(tmp_path / "x")]) == 2
     err = capsys.readouterr().err
     assert "study.runs" in err and len(err.strip().splitlines()) == 1
@@ -125,19 +137,49 @@ def test_study_on_an_external_dask_scheduler_equals_serial(tmp_path, capsys):
     sched_file = tmp_path / "scheduler.json"
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
     dask = [sys.executable, "-m", "distributed.cli.dask_scheduler"]
-    procs = [subprocess.Popen([*dask, "--scheduler-file", str(sched_file), "--port", "0",
-                               "--dashboard-address", ":0", "--no-show"],
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)]
+    procs = [
+        subprocess.Popen(
+            [
+                *dask,
+                "--scheduler-file",
+                str(sched_file),
+                "--port",
+                "0",
+                "--dashboard-address",
+                ":0",
+                "--no-show",
+            ],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            env=env,
+        )
+    ]
     try:
         t0 = time.monotonic()
         while not sched_file.exists() and time.monotonic() - t0 < 60:
             time.sleep(0.2)
         assert sched_file.exists(), "the Dask scheduler did not start"
         address = _json.loads(sched_file.read_text())["address"]
-        procs.append(subprocess.Popen(
-            [sys.executable, "-m", "distributed.cli.dask_worker", address, "--nworkers", "2",
-             "--nthreads", "1", "--no-dashboard", "--local-directory", str(tmp_path / "w")],
-            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env))
+        procs.append(
+            subprocess.Popen(
+                [
+                    sys.executable,
+                    "-m",
+                    "distributed.cli.dask_worker",
+                    address,
+                    "--nworkers",
+                    "2",
+                    "--nthreads",
+                    "1",
+                    "--no-dashboard",
+                    "--local-directory",
+                    str(tmp_path / "w"),
+                ],
+                stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL,
+                env=env,
+            )
+        )
         out = tmp_path / "dask"
         assert main(["study", str(study), "--out", str(out), "--scheduler", address]) == 0
         # drop half of the run files, resume on the cluster: only those are recomputed
@@ -146,8 +188,9 @@ def test_study_on_an_external_dask_scheduler_equals_serial(tmp_path, capsys):
         for p in runs[::2]:
             p.unlink()
         (out / "COMPLETE").unlink()
-        assert main(["study", str(study), "--out", str(out), "--scheduler", address,
-                     "--resume"]) == 0
+        assert (
+            main(["study", str(study), "--out", str(out), "--scheduler", address, "--resume"]) == 0
+        )
     finally:
         for p in procs[::-1]:
             p.terminate()

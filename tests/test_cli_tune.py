@@ -14,11 +14,18 @@ CASE = {
     "name": "tiny",
     "system": {"preset": "paper-two-area"},
     "controller": {"type": "pid", "kp": [1.0, 1.0], "ki": [2.0, 2.0], "kd": [0.5, 0.5]},
-    "scenario": {"t_end": 5.0, "dt": 0.005,
-                 "loads": [{"type": "step", "area": 1, "size": 0.01, "at": 1.0}]},
-    "tune": {"parameters": ["kp", "ki", "kd"], "lower": [0.0, 0.0, 0.0],
-             "upper": [5.0, 5.0, 5.0], "dt": 0.01,
-             "scenarios": [{"name": "nominal"}, {"name": "slow", "scale": {"Tg": 1.5}}]},
+    "scenario": {
+        "t_end": 5.0,
+        "dt": 0.005,
+        "loads": [{"type": "step", "area": 1, "size": 0.01, "at": 1.0}],
+    },
+    "tune": {
+        "parameters": ["kp", "ki", "kd"],
+        "lower": [0.0, 0.0, 0.0],
+        "upper": [5.0, 5.0, 5.0],
+        "dt": 0.01,
+        "scenarios": [{"name": "nominal"}, {"name": "slow", "scale": {"Tg": 1.5}}],
+    },
 }
 
 
@@ -33,8 +40,23 @@ def write_case(tmp_path, **tune_over):
 def test_tiny_tune_run_writes_everything(tmp_path, capsys):
     case = write_case(tmp_path)
     out = tmp_path / "out"
-    rc = main(["tune", str(case), "--optimizer", "wca", "--seed", "2", "--pop", "8",
-               "--iters", "2", "--out", str(out), "--no-progress"])
+    rc = main(
+        [
+            "tune",
+            str(case),
+            "--optimizer",
+            "wca",
+            "--seed",
+            "2",
+            "--pop",
+            "8",
+            "--iters",
+            "2",
+            "--out",
+            str(out),
+            "--no-progress",
+        ]
+    )
     assert rc == 0
     for name in ("best.toml", "history.csv", "history.json", "result.json", "convergence.png"):
         assert (out / name).stat().st_size > 0, name
@@ -55,13 +77,16 @@ def test_tiny_tune_run_writes_everything(tmp_path, capsys):
     assert sim["J"]["IAE"] == pytest.approx(res["scenario_J"]["nominal"], rel=0.05)
 
 
-@pytest.mark.parametrize(("over", "args", "field"), [
-    ({"parameters": ["kp", "zeta"]}, [], "tune.parameters[2]"),
-    ({"lower": [0.0, 0.0]}, [], "tune.lower"),
-    ({"lower": [0.0, 6.0, 0.0]}, [], "tune.lower"),
-    ({}, ["--optimizer", "annealing"], "--optimizer"),
-    ({}, ["--pop", "0"], "--pop"),
-])
+@pytest.mark.parametrize(
+    ("over", "args", "field"),
+    [
+        ({"parameters": ["kp", "zeta"]}, [], "tune.parameters[2]"),
+        ({"lower": [0.0, 0.0]}, [], "tune.lower"),
+        ({"lower": [0.0, 6.0, 0.0]}, [], "tune.lower"),
+        ({}, ["--optimizer", "annealing"], "--optimizer"),
+        ({}, ["--pop", "0"], "--pop"),
+    ],
+)
 def test_bad_input_exits_2_with_one_line(tmp_path, capsys, over, args, field):
     case = write_case(tmp_path, **over)
     rc = main(["tune", str(case), "--out", str(tmp_path / "o"), "--no-progress", *args])

@@ -36,9 +36,24 @@ upper = [5.0, 10.0, 3.0]
 
 
 def _tune(case, out, iters):
-    return [sys.executable, "-m", "lfckit.cli", "tune", str(case), "--optimizer", "wca",
-            "--seed", "3", "--pop", "12", "--iters", str(iters), "--out", str(out),
-            "--no-progress"]
+    return [
+        sys.executable,
+        "-m",
+        "lfckit.cli",
+        "tune",
+        str(case),
+        "--optimizer",
+        "wca",
+        "--seed",
+        "3",
+        "--pop",
+        "12",
+        "--iters",
+        str(iters),
+        "--out",
+        str(out),
+        "--no-progress",
+    ]
 
 
 @pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
@@ -50,8 +65,9 @@ def test_sigkill_tune_then_rerun(tmp_path):
     subprocess.run(_tune(case, ref, 60), check=True, capture_output=True, timeout=300)
     t_ref = time.perf_counter() - t0
     out = tmp_path / "killed"
-    proc = subprocess.Popen(_tune(case, out, 60), stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        _tune(case, out, 60), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+    )
     time.sleep(0.5 * t_ref)  # well inside the optimisation
     assert proc.poll() is None, "the run ended before it could be killed"
     os.kill(proc.pid, signal.SIGKILL)
@@ -59,8 +75,10 @@ def test_sigkill_tune_then_rerun(tmp_path):
     # nothing half-written: result.json (written last) is absent, nothing else looks complete
     assert not (out / "result.json").exists()
     leftovers = [p.name for p in out.glob("*")] if out.exists() else []
-    assert all(n.startswith(".") or n in {"history.csv", "history.json", "best.toml",
-                                          "convergence.png"} for n in leftovers), leftovers
+    assert all(
+        n.startswith(".") or n in {"history.csv", "history.json", "best.toml", "convergence.png"}
+        for n in leftovers
+    ), leftovers
     subprocess.run(_tune(case, out, 60), check=True, capture_output=True, timeout=300)
     a = json.loads((ref / "result.json").read_text(encoding="utf-8"))
     b = json.loads((out / "result.json").read_text(encoding="utf-8"))

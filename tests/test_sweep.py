@@ -15,9 +15,15 @@ from lfckit.sweep import apply_parameters
 def test_unit_columns_equal_scenario_changes():
     case = lfckit.load_case("thermal-hydro-gas-renewables")
     out = apply_parameters(case, {"Tw1.2": 1.5, "R2": 2.0, "ki1": 0.3})
-    ref = apply_changes(case.system, Scenario(changes=[
-        ParameterChange(param="Tw", area=1, unit=2, set=1.5),
-        ParameterChange(param="R", area=2, set=2.0)]))
+    ref = apply_changes(
+        case.system,
+        Scenario(
+            changes=[
+                ParameterChange(param="Tw", area=1, unit=2, set=1.5),
+                ParameterChange(param="R", area=2, set=2.0),
+            ]
+        ),
+    )
     assert out.system == ref
     assert [u.R for u in out.system.areas[1].units] == [2.0, 2.0, 2.0]
     assert out.system.areas[0].units[1].Tw == 1.5 and out.system.areas[1].units[1].Tw == 1.0
@@ -30,14 +36,17 @@ def test_area_columns_unchanged_on_one_unit_areas():
     assert out.system.areas[1].Tg == 0.1 and out.controller.kp[0] == 1.0
 
 
-@pytest.mark.parametrize(("cols", "match"), [
-    ({"Tw1.1": 1.5}, r"Tw1.1.*unit 1 of area 1 \(reheat\) has no parameter 'Tw'"),
-    ({"Tw1.9": 1.5}, r"area 1 has 3 unit\(s\), got unit = 9"),
-    ({"Tw1.2": -1.0}, r"Tw1.2"),
-    ({"ki1.2": 0.3}, r"controller parameter, per area only"),
-    ({"D1.1": 0.02}, r"D is not a unit parameter"),
-    ({"Tw3": 1.0}, r"refers to area 3"),
-])
+@pytest.mark.parametrize(
+    ("cols", "match"),
+    [
+        ({"Tw1.1": 1.5}, r"Tw1.1.*unit 1 of area 1 \(reheat\) has no parameter 'Tw'"),
+        ({"Tw1.9": 1.5}, r"area 1 has 3 unit\(s\), got unit = 9"),
+        ({"Tw1.2": -1.0}, r"Tw1.2"),
+        ({"ki1.2": 0.3}, r"controller parameter, per area only"),
+        ({"D1.1": 0.02}, r"D is not a unit parameter"),
+        ({"Tw3": 1.0}, r"refers to area 3"),
+    ],
+)
 def test_bad_unit_columns(cols, match):
     case = lfckit.load_case("thermal-hydro-gas-renewables")
     with pytest.raises(ConfigError, match=match):

@@ -112,26 +112,42 @@ class LinearModel:
         """The model as a ``control.StateSpace`` with named inputs, outputs and states."""
         import control
 
-        return control.ss(self.A, self.B, self.C, self.D, inputs=list(self.input_names),
-                          outputs=list(self.output_names), states=list(self.state_names))
+        return control.ss(
+            self.A,
+            self.B,
+            self.C,
+            self.D,
+            inputs=list(self.input_names),
+            outputs=list(self.output_names),
+            states=list(self.state_names),
+        )
 
-    def select(self, inputs: list[str] | None = None, outputs: list[str] | None = None
-               ) -> LinearModel:
+    def select(
+        self, inputs: list[str] | None = None, outputs: list[str] | None = None
+    ) -> LinearModel:
         """The model restricted to some inputs and outputs (by name)."""
         ii = [self._index(self.input_names, n, "input") for n in (inputs or self.input_names)]
         oo = [self._index(self.output_names, n, "output") for n in (outputs or self.output_names)]
-        return LinearModel(self.A, self.B[:, ii], self.C[oo], self.D[np.ix_(oo, ii)],
-                           self.state_names, tuple(self.input_names[i] for i in ii),
-                           tuple(self.output_names[o] for o in oo), self.nonlinear,
-                           self.pade_order)
+        return LinearModel(
+            self.A,
+            self.B[:, ii],
+            self.C[oo],
+            self.D[np.ix_(oo, ii)],
+            self.state_names,
+            tuple(self.input_names[i] for i in ii),
+            tuple(self.output_names[o] for o in oo),
+            self.nonlinear,
+            self.pade_order,
+        )
 
     @staticmethod
     def _index(names: tuple[str, ...], n: str, what: str) -> int:
         try:
             return names.index(n)
         except ValueError:
-            raise ConfigError(f"unknown {what} {n!r}; {what}s are {', '.join(names)}",
-                              field=what) from None
+            raise ConfigError(
+                f"unknown {what} {n!r}; {what}s are {', '.join(names)}", field=what
+            ) from None
 
 
 def pade(tau: float, order: int) -> tuple[np.ndarray, np.ndarray]:
@@ -149,8 +165,10 @@ def pade(tau: float, order: int) -> tuple[np.ndarray, np.ndarray]:
     if order < 1:
         raise ConfigError(f"pade_order must be >= 1, got {order}", field="pade_order")
     n = order
-    c = [factorial(2 * n - k) * factorial(n) / (factorial(2 * n) * factorial(k) * factorial(n - k))
-         for k in range(n + 1)]
+    c = [
+        factorial(2 * n - k) * factorial(n) / (factorial(2 * n) * factorial(k) * factorial(n - k))
+        for k in range(n + 1)
+    ]
     num = np.array([(-1) ** k * c[k] * tau**k for k in range(n, -1, -1)])
     den = np.array([c[k] * tau**k for k in range(n, -1, -1)])
     return num, den
@@ -178,17 +196,20 @@ def _fuzzy_gradient(core: LinearCore) -> tuple[float, float]:
     return g1, g2
 
 
-def linear_model_of(core: LinearCore, *, nonlinear: Nonlinear = "removed",
-                    pade_order: int = 3, member: int = 0) -> LinearModel:
+def linear_model_of(
+    core: LinearCore, *, nonlinear: Nonlinear = "removed", pade_order: int = 3, member: int = 0
+) -> LinearModel:
     """Eliminate the channels of one member of a compiled batch (see the module docstring)."""
     if nonlinear not in ("removed", "slope"):
-        raise ConfigError(f"nonlinear must be 'removed' or 'slope', got {nonlinear!r}",
-                          field="nonlinear")
+        raise ConfigError(
+            f"nonlinear must be 'removed' or 'slope', got {nonlinear!r}", field="nonlinear"
+        )
     A0, Bv, Bw = core.A[member], core.Bv[member], core.Bw[member]
     Sz, Sy, par = core.Sz[member], core.Sy[member], core.ch_par[member]
     nx, nw, nv = A0.shape[0], Bw.shape[1], Bv.shape[1]
-    delays = {int(k): float(par[k, 0]) for k in range(nv)
-              if core.ch_kind[k] == CH_DELAY and par[k, 0] > 0}
+    delays = {
+        int(k): float(par[k, 0]) for k in range(nv) if core.ch_kind[k] == CH_DELAY and par[k, 0] > 0
+    }
     n_p = pade_order * len(delays)
     na = nx + n_p
     # V[k] expresses v_k over [x_aug; w]
@@ -239,9 +260,15 @@ def linear_model_of(core: LinearCore, *, nonlinear: Nonlinear = "removed",
     for q in range(Sy.shape[0]):
         Y[q] = lift(Sy[q])
     return LinearModel(
-        A=M[:, :na], B=M[:, na:], C=Y[:, :na], D=Y[:, na:],
-        state_names=tuple(core.state_names) + tuple(p_names), input_names=tuple(core.w_names),
-        output_names=tuple(core.output_names), nonlinear=nonlinear, pade_order=pade_order,
+        A=M[:, :na],
+        B=M[:, na:],
+        C=Y[:, :na],
+        D=Y[:, na:],
+        state_names=tuple(core.state_names) + tuple(p_names),
+        input_names=tuple(core.w_names),
+        output_names=tuple(core.output_names),
+        nonlinear=nonlinear,
+        pade_order=pade_order,
     )
 
 
@@ -329,8 +356,10 @@ def controller_transfer_functions(case: Any, controller: Any = None) -> list[Any
             out.append(-k)
         return out
     if isinstance(ctrl, CDMController):
-        return [control.tf(-np.asarray(ctrl.bc[i], float), np.asarray(ctrl.ac[i], float))
-                for i in range(na)]
+        return [
+            control.tf(-np.asarray(ctrl.bc[i], float), np.asarray(ctrl.ac[i], float))
+            for i in range(na)
+        ]
     if isinstance(ctrl, FuzzyPIPDController):
         core = assemble([system], [ctrl], outputs=["u1"])
         g1, g2 = _fuzzy_gradient(core)
@@ -340,8 +369,7 @@ def controller_transfer_functions(case: Any, controller: Any = None) -> list[Any
             lin = g1 * (-v["ke"][i]) + g2 * (-v["kde"][i]) * dd
             out.append((v["kpi"][i] / s + v["kpd"][i]) * lin)
         return out
-    raise ConfigError(f"unsupported controller type {type(ctrl).__name__}",
-                      field="controller.type")
+    raise ConfigError(f"unsupported controller type {type(ctrl).__name__}", field="controller.type")
 
 
 @dataclass(frozen=True)
@@ -401,12 +429,18 @@ class ModalAnalysis:
         """The modes table as a DataFrame."""
         import pandas as pd
 
-        return pd.DataFrame({
-            "re": self.eigenvalues.real, "im": self.eigenvalues.imag, "damping": self.damping,
-            "frequency_hz": self.frequency_hz,
-            "dominant": [", ".join(n for n, _ in self.dominant_states(i, 2))
-                         for i in range(len(self.eigenvalues))],
-        })
+        return pd.DataFrame(
+            {
+                "re": self.eigenvalues.real,
+                "im": self.eigenvalues.imag,
+                "damping": self.damping,
+                "frequency_hz": self.frequency_hz,
+                "dominant": [
+                    ", ".join(n for n, _ in self.dominant_states(i, 2))
+                    for i in range(len(self.eigenvalues))
+                ],
+            }
+        )
 
 
 def modal_analysis(model: LinearModel) -> ModalAnalysis:
@@ -425,14 +459,21 @@ def modal_analysis(model: LinearModel) -> ModalAnalysis:
     with np.errstate(invalid="ignore", divide="ignore"):
         zeta = np.where(mag > 1e-12, -lam.real / mag, np.nan)
     return ModalAnalysis(
-        eigenvalues=lam, damping=zeta, frequency_hz=np.abs(lam.imag) / (2 * np.pi),
-        participation=p, state_names=model.state_names,
+        eigenvalues=lam,
+        damping=zeta,
+        frequency_hz=np.abs(lam.imag) / (2 * np.pi),
+        participation=p,
+        state_names=model.state_names,
         meta={"nonlinear": model.nonlinear, "pade_order": model.pade_order},
     )
 
 
-def plot_pole_map(modes: ModalAnalysis, *, title: str | None = None,
-                  zeta_lines: tuple[float, ...] = (0.05, 0.1, 0.2)) -> Any:
+def plot_pole_map(
+    modes: ModalAnalysis,
+    *,
+    title: str | None = None,
+    zeta_lines: tuple[float, ...] = (0.05, 0.1, 0.2),
+) -> Any:
     """A pole map (Re, Im) with constant-damping rays; returns a matplotlib figure."""
     from lfckit.plotting import _mpl
 
@@ -453,10 +494,16 @@ def plot_pole_map(modes: ModalAnalysis, *, title: str | None = None,
     for z in zeta_lines:
         th = math.acos(z)
         for sgn in (1, -1):
-            axz.plot([0, -r * math.cos(th) * 2], [0, sgn * r * math.sin(th) * 2], ":",
-                     color="0.4", lw=0.8)
-        axz.annotate(f"ζ={z:g}", (-r * 0.95 * math.cos(th), r * 0.95 * math.sin(th)),
-                     fontsize=7, color="0.3")
+            axz.plot(
+                [0, -r * math.cos(th) * 2],
+                [0, sgn * r * math.sin(th) * 2],
+                ":",
+                color="0.4",
+                lw=0.8,
+            )
+        axz.annotate(
+            f"ζ={z:g}", (-r * 0.95 * math.cos(th), r * 0.95 * math.sin(th)), fontsize=7, color="0.3"
+        )
     ax.set_title("all poles")
     axz.set_title("slow poles (zoom)")
     if title:

@@ -61,8 +61,7 @@ def simulate(
     if isinstance(case, System):
         if controller is None or scenario is None:
             raise TypeError("simulate(system, controller, scenario) needs all three")
-        c = Case(system=case, controller=controller, scenario=scenario,
-                 metrics=_default_metrics())
+        c = Case(system=case, controller=controller, scenario=scenario, metrics=_default_metrics())
     else:
         c = _as_case(case)
         if controller is not None:
@@ -71,8 +70,9 @@ def simulate(
             from dataclasses import replace
 
             c = replace(c, scenario=scenario)
-    return simulate_batch([c], windows=windows, settling_band=settling_band, store=store,
-                          decimate=decimate)[0]
+    return simulate_batch(
+        [c], windows=windows, settling_band=settling_band, store=store, decimate=decimate
+    )[0]
 
 
 def _default_metrics():
@@ -100,5 +100,6 @@ def simulate_batch(
         windows = c0.windows
     band = settling_band if settling_band is not None else c0.metrics.settling_band
     members = [Member(c.system, c.controller, c.scenario, c.base_dir, c.name) for c in cases]
-    return simulate_members(members, windows=windows, settling_band=band, store=store,
-                            decimate=decimate)
+    return simulate_members(
+        members, windows=windows, settling_band=band, store=store, decimate=decimate
+    )

@@ -24,8 +24,24 @@ from lfckit.system.spec import GDB, GRC, Area, System, TieLine
 __all__ = ["Case", "MetricsSpec", "case_from_dict", "load_case", "pydantic_error"]
 
 _FROZEN = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
-_TAGS = {"none", "i", "pi", "pid", "cdm", "fuzzy-pi-pd", "step", "sine", "random", "series",
-         "wind", "pv", "thermal", "reheat", "hydro", "gas"}
+_TAGS = {
+    "none",
+    "i",
+    "pi",
+    "pid",
+    "cdm",
+    "fuzzy-pi-pd",
+    "step",
+    "sine",
+    "random",
+    "series",
+    "wind",
+    "pv",
+    "thermal",
+    "reheat",
+    "hydro",
+    "gas",
+}
 
 
 class MetricsSpec(BaseModel):
@@ -178,8 +194,9 @@ def pydantic_error(
     return ConfigError(msg, field=field or None, source=source)
 
 
-def case_from_dict(data: dict[str, Any], *, source: str | None = None,
-                   base_dir: Path | None = None) -> Case:
+def case_from_dict(
+    data: dict[str, Any], *, source: str | None = None, base_dir: Path | None = None
+) -> Case:
     """Validate a case given as a dict (the parsed TOML)."""
     try:
         model = _CaseModel.model_validate(data)
@@ -195,19 +212,35 @@ def case_from_dict(data: dict[str, Any], *, source: str | None = None,
         raise ConfigError(str(exc), field="controller", source=source) from None
     for k, ld in enumerate(model.scenario.loads):
         if ld.area > n:
-            raise ConfigError(f"refers to area {ld.area}, but the system has {n} area(s)",
-                              field=f"scenario.loads[{k + 1}].area", source=source)
+            raise ConfigError(
+                f"refers to area {ld.area}, but the system has {n} area(s)",
+                field=f"scenario.loads[{k + 1}].area",
+                source=source,
+            )
     for k, ch in enumerate(model.scenario.changes):
         if ch.area is not None and ch.area > n:
-            raise ConfigError(f"refers to area {ch.area}, but the system has {n} area(s)",
-                              field=f"scenario.changes[{k + 1}].area", source=source)
+            raise ConfigError(
+                f"refers to area {ch.area}, but the system has {n} area(s)",
+                field=f"scenario.changes[{k + 1}].area",
+                source=source,
+            )
     for w in ([model.metrics.window] if model.metrics.window else []) + model.metrics.windows:
         if w[1] > model.scenario.t_end + 1e-9:
-            raise ConfigError(f"window {list(w)} ends after t_end = {model.scenario.t_end} s",
-                              field="metrics.window", source=source)
-    return Case(system=system, controller=model.controller, scenario=model.scenario,
-                metrics=model.metrics, tune=model.tune, name=model.name or "",
-                source=source, base_dir=base_dir)
+            raise ConfigError(
+                f"window {list(w)} ends after t_end = {model.scenario.t_end} s",
+                field="metrics.window",
+                source=source,
+            )
+    return Case(
+        system=system,
+        controller=model.controller,
+        scenario=model.scenario,
+        metrics=model.metrics,
+        tune=model.tune,
+        name=model.name or "",
+        source=source,
+        base_dir=base_dir,
+    )
 
 
 def read_toml(path: str | Path) -> dict[str, Any]:

@@ -57,8 +57,10 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         _print_table(d)
         for w in range(1, len(res.windows)):
             j = res.to_dict(w)["J"]
-            print(f"J over {res.windows[w][0]:g}–{res.windows[w][1]:g} s: "
-                  + ", ".join(f"{k} {_fmt(v)}" for k, v in j.items()))
+            print(
+                f"J over {res.windows[w][0]:g}–{res.windows[w][1]:g} s: "
+                + ", ".join(f"{k} {_fmt(v)}" for k, v in j.items())
+            )
     if args.csv:
         from lfckit._io import atomic_open
 
@@ -92,13 +94,20 @@ def _parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command")
 
     s = sub.add_parser("simulate", help="simulate a case file and print its indices")
-    s.add_argument("case", nargs="?", default="paper-case2-pid",
-                   help="case file (TOML) or built-in example name (default: paper-case2-pid)")
+    s.add_argument(
+        "case",
+        nargs="?",
+        default="paper-case2-pid",
+        help="case file (TOML) or built-in example name (default: paper-case2-pid)",
+    )
     s.add_argument("--json", action="store_true", help="print the indices as one JSON object")
     s.add_argument("--plot", metavar="FILE.png", help="write a plot of the responses")
     s.add_argument("--csv", metavar="FILE.csv", help="write the trajectories as CSV")
-    s.add_argument("--sweep", metavar="PARAMS.csv",
-                   help="CSV of parameter rows (kp1, ki2, Tg1 …); prints a JSON list")
+    s.add_argument(
+        "--sweep",
+        metavar="PARAMS.csv",
+        help="CSV of parameter rows (kp1, ki2, Tg1 …); prints a JSON list",
+    )
     s.add_argument("--compact", action="store_true", help="one-line JSON for --sweep")
     s.set_defaults(func=_cmd_simulate)
 
@@ -112,8 +121,13 @@ def _parser() -> argparse.ArgumentParser:
 
 def _extra_commands() -> list[Any]:
     regs = []
-    for mod in ("lfckit.cli_cdm", "lfckit.cli_tune", "lfckit.cli_study", "lfckit.cli_reproduce",
-                "lfckit.cli_analyze"):
+    for mod in (
+        "lfckit.cli_cdm",
+        "lfckit.cli_tune",
+        "lfckit.cli_study",
+        "lfckit.cli_reproduce",
+        "lfckit.cli_analyze",
+    ):
         try:
             m = __import__(mod, fromlist=["register"])
         except ModuleNotFoundError as exc:
@@ -152,4 +166,3 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 if __name__ == "__main__":  # pragma: no cover
     sys.exit(main())
-

@@ -64,19 +64,30 @@ def _cmd_design(args: argparse.Namespace) -> int:
                     f"area {area} ({units}): --mode paper (rows s0 s1 s3 s5 s6) needs the "
                     f"paper's one-unit plant, deg D = 4; this area's plant has deg D = "
                     f"{pp.den.size - 1}; use --mode exact (a target of degree "
-                    f"{2 * (pp.den.size - 1)}) or --mode lstsq with --deg-ac/--deg-bc")
+                    f"{2 * (pp.den.size - 1)}) or --mode lstsq with --deg-ac/--deg-bc"
+                )
             d = paper_cdm_opt_design(pp.num, pp.den, args.tau, gamma, kb0[area - 1])
         else:
             # default: the structure whose Ac·D + Bc·N has the target's degree len(γ) + 1
-            deg = (max(len(gamma) + 1 - (pp.den.size - 1), 1) if args.deg_ac is None
-                   else args.deg_ac)
-            d = cdm_design(pp.num, pp.den, deg_ac=deg, deg_bc=args.deg_bc or deg,
-                           integral=True, kb0=kb0[area - 1], tau=args.tau, gamma=gamma,
-                           a0=kb0[area - 1] * float(pp.num[-1]), mode=args.mode)
+            deg = max(len(gamma) + 1 - (pp.den.size - 1), 1) if args.deg_ac is None else args.deg_ac
+            d = cdm_design(
+                pp.num,
+                pp.den,
+                deg_ac=deg,
+                deg_bc=args.deg_bc or deg,
+                integral=True,
+                kb0=kb0[area - 1],
+                tau=args.tau,
+                gamma=gamma,
+                a0=kb0[area - 1] * float(pp.num[-1]),
+                mode=args.mode,
+            )
         out.append({"area": area, **d.to_dict()})
         if not args.json:
-            print(f"== area {area}: N(s) = {np.round(pp.num, 6).tolist()}, "
-                  f"D(s) = {np.round(pp.den, 6).tolist()}")
+            print(
+                f"== area {area}: N(s) = {np.round(pp.num, 6).tolist()}, "
+                f"D(s) = {np.round(pp.den, 6).tolist()}"
+            )
             print(d.to_table())
         if args.diagram:
             stem = args.diagram.removesuffix(".png")
@@ -124,20 +135,27 @@ def _cmd_check(args: argparse.Namespace) -> int:
             print("achieved Ac·D+Bc·N:", np.array2string(achieved, precision=4))
             print("   ", va.message)
             if tgt is not None:
-                print(f"    a0 achieved {achieved[-1]:.4g} vs printed {tgt[-1]:.4g} "
-                      f"(ratio {achieved[-1] / tgt[-1]:.3g})")
+                print(
+                    f"    a0 achieved {achieved[-1]:.4g} vs printed {tgt[-1]:.4g} "
+                    f"(ratio {achieved[-1] / tgt[-1]:.3g})"
+                )
         if args.diagram:
             stem = args.diagram.removesuffix(".png")
             _diagram(achieved, f"{stem}_area{area}.png", f"area {area} achieved P")
     # the paper designs each area on a decoupled plant; the coupled two-area loop differs
     eig = _coupled_eigenvalues(case, t2)
     if args.json:
-        print(json.dumps({"areas": rows, "coupled_eigenvalues": [[e.real, e.imag] for e in eig]},
-                         indent=2))
+        print(
+            json.dumps(
+                {"areas": rows, "coupled_eigenvalues": [[e.real, e.imag] for e in eig]}, indent=2
+            )
+        )
     else:
         slow = ", ".join(f"{e.real:.4g}{e.imag:+.4g}j" for e in eig[:6])
-        print(f"== coupled closed loop (linearised lfckit model, both areas, tie-line): "
-              f"slowest eigenvalues {slow}; max Re = {eig.real.max():.4g}")
+        print(
+            f"== coupled closed loop (linearised lfckit model, both areas, tie-line): "
+            f"slowest eigenvalues {slow}; max Re = {eig.real.max():.4g}"
+        )
     return 0
 
 
@@ -147,8 +165,13 @@ def _coupled_eigenvalues(case: Any, t2: dict[str, Any]) -> np.ndarray:
     from lfckit.system.spec import Area, System
 
     ctrl = CDMController(ac=[a["ac"] for a in t2["areas"]], bc=[a["bc"] for a in t2["areas"]])
-    lin = System(areas=[Area.model_validate({**a.model_dump(), "grc": None, "gdb": None})
-                        for a in case.system.areas], tie_lines=list(case.system.tie_lines))
+    lin = System(
+        areas=[
+            Area.model_validate({**a.model_dump(), "grc": None, "gdb": None})
+            for a in case.system.areas
+        ],
+        tie_lines=list(case.system.tie_lines),
+    )
     core = assemble([lin], [ctrl])
     ev = np.linalg.eigvals(core.A[0])
     ev = ev[np.abs(ev) > 1e-9]  # drop the structural zero of a tie-line loop, if any
@@ -160,17 +183,30 @@ def register(sub: Any) -> None:
     p = sub.add_parser("cdm", help="coefficient diagram method: design and check")
     csub = p.add_subparsers(dest="cdm_command", required=True)
     d = csub.add_parser("design", help="design Ac, Bc from (tau, gamma, kb0) for each area")
-    d.add_argument("case", nargs="?", default="paper-case2-pid",
-                   help="case file whose system is used (default: the paper's)")
+    d.add_argument(
+        "case",
+        nargs="?",
+        default="paper-case2-pid",
+        help="case file whose system is used (default: the paper's)",
+    )
     d.add_argument("--tau", type=float, required=True, help="equivalent time constant (s)")
     d.add_argument("--gamma", required=True, help="stability indices, e.g. '2.5 2 2 2 2'")
     d.add_argument("--kb0", required=True, help="Bc(0) per area (one value or one per area)")
-    d.add_argument("--mode", choices=["paper", "exact", "lstsq"], default="paper",
-                   help="paper: rows s0,s1,s3,s5,s6 (Table 2); exact: square Sylvester solve")
-    d.add_argument("--deg-ac", type=int, default=None,
-                   help="degree of Ac (exact/lstsq; default len(gamma) + 1 - deg D)")
-    d.add_argument("--deg-bc", type=int, default=None,
-                   help="degree of Bc (exact/lstsq; default deg Ac)")
+    d.add_argument(
+        "--mode",
+        choices=["paper", "exact", "lstsq"],
+        default="paper",
+        help="paper: rows s0,s1,s3,s5,s6 (Table 2); exact: square Sylvester solve",
+    )
+    d.add_argument(
+        "--deg-ac",
+        type=int,
+        default=None,
+        help="degree of Ac (exact/lstsq; default len(gamma) + 1 - deg D)",
+    )
+    d.add_argument(
+        "--deg-bc", type=int, default=None, help="degree of Bc (exact/lstsq; default deg Ac)"
+    )
     d.add_argument("--area", type=int, default=None, help="only this area")
     d.add_argument("--json", action="store_true")
     d.add_argument("--diagram", metavar="FILE.png", help="write the coefficient diagram(s)")

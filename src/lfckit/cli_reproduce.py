@@ -19,7 +19,8 @@ def _cases(text: str) -> list[int]:
         out = [int(x) for x in text.replace(" ", "").split(",") if x]
     except ValueError:
         raise argparse.ArgumentTypeError(
-            f"expected a comma-separated list of case numbers 1-6, got {text!r}") from None
+            f"expected a comma-separated list of case numbers 1-6, got {text!r}"
+        ) from None
     if not out or any(c < 1 or c > 6 for c in out):
         raise argparse.ArgumentTypeError(f"case numbers must be 1-6, got {text!r}")
     return out
@@ -42,32 +43,61 @@ def _cmd(args: argparse.Namespace) -> int:
     if args.workers is not None and args.scheduler is not None:
         raise ConfigError("give --workers or --scheduler, not both", field="--scheduler")
     check_writable(args.out, resume=args.resume)
-    rep = reproduce(args.out, cases=args.case, quick=args.quick, workers=args.workers,
-                    scheduler=args.scheduler, resume=args.resume,
-                    progress=not args.no_progress)
-    print(f"reproduction written to {rep.out} ({rep.timings.get('total', 0):.1f} s); "
-          f"open {rep.out / 'report.html'}", file=sys.stderr)
+    rep = reproduce(
+        args.out,
+        cases=args.case,
+        quick=args.quick,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        resume=args.resume,
+        progress=not args.no_progress,
+    )
+    print(
+        f"reproduction written to {rep.out} ({rep.timings.get('total', 0):.1f} s); "
+        f"open {rep.out / 'report.html'}",
+        file=sys.stderr,
+    )
     return 0
 
 
 def register(subparsers: Any) -> None:
     """Add the ``reproduce`` command to the ``lfckit`` parser."""
     p = subparsers.add_parser(
-        "reproduce", help="reproduce the paper's Cases 1-6 (tables, figures, report)",
+        "reproduce",
+        help="reproduce the paper's Cases 1-6 (tables, figures, report)",
         description="Run the paper's Cases 1-6 with its printed controllers and lfckit's own "
-                    "tuning, compare with the printed tables cell by cell and write CSV, "
-                    "Markdown, PNG figures, report.md and a self-contained report.html.")
-    p.add_argument("--case", type=_cases, default=[1, 2, 3, 4, 5, 6], metavar="1,2,...",
-                   help="cases to run (default: all)")
-    p.add_argument("--quick", action="store_true",
-                   help="small Case 1 budget (2 runs, pop 10, 4 iterations): a smoke test")
+        "tuning, compare with the printed tables cell by cell and write CSV, "
+        "Markdown, PNG figures, report.md and a self-contained report.html.",
+    )
+    p.add_argument(
+        "--case",
+        type=_cases,
+        default=[1, 2, 3, 4, 5, 6],
+        metavar="1,2,...",
+        help="cases to run (default: all)",
+    )
+    p.add_argument(
+        "--quick",
+        action="store_true",
+        help="small Case 1 budget (2 runs, pop 10, 4 iterations): a smoke test",
+    )
     g = p.add_mutually_exclusive_group()
-    g.add_argument("--workers", type=_positive, metavar="N",
-                   help="local worker processes for the Case 1 study (default: all cores)")
-    g.add_argument("--scheduler", metavar="ADDR",
-                   help="Dask scheduler address for the Case 1 study (tcp://host:8786)")
-    p.add_argument("--resume", action="store_true",
-                   help="reuse finished Case 1 runs of an earlier reproduction in --out")
+    g.add_argument(
+        "--workers",
+        type=_positive,
+        metavar="N",
+        help="local worker processes for the Case 1 study (default: all cores)",
+    )
+    g.add_argument(
+        "--scheduler",
+        metavar="ADDR",
+        help="Dask scheduler address for the Case 1 study (tcp://host:8786)",
+    )
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="reuse finished Case 1 runs of an earlier reproduction in --out",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress display")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.set_defaults(func=_cmd)

@@ -39,34 +39,58 @@ def _cmd_study(args: argparse.Namespace) -> int:
     from lfckit.optim.registry import get_optimizer
 
     for name in spec.optimizers:
-        get_optimizer(name)(problem.lower, problem.upper, pop_size=spec.pop,
-                            max_iter=spec.iters, rng=0, **dict(spec.options.get(name, {})))
+        get_optimizer(name)(
+            problem.lower,
+            problem.upper,
+            pop_size=spec.pop,
+            max_iter=spec.iters,
+            rng=0,
+            **dict(spec.options.get(name, {})),
+        )
     if args.dry_run:
-        print(f"study {spec.name}: {spec.n_tasks()} run(s) of {', '.join(spec.optimizers)} "
-              f"(pop {spec.pop} × {spec.iters}), {problem.dim} variables: ok")
+        print(
+            f"study {spec.name}: {spec.n_tasks()} run(s) of {', '.join(spec.optimizers)} "
+            f"(pop {spec.pop} × {spec.iters}), {problem.dim} variables: ok"
+        )
         return 0
     if not args.out:
         raise ConfigError("is required (or give --dry-run)", field="--out")
     out = Path(args.out)
     _check_writable(out)
     extra = {"case": file_digest(spec.case_path())}
-    print(f"study {spec.name}: {spec.n_tasks()} run(s) of {', '.join(spec.optimizers)} "
-          f"(pop {spec.pop} × {spec.iters} iterations) → {out}", file=sys.stderr)
-    with open_executor(workers=args.workers, scheduler=args.scheduler,
-                       dask_local=args.dask_local) as ex:
-        res = run_study(spec, tune_run, out, executor=ex, resume=args.resume,
-                        progress=print_progress(sys.stderr), extra_hash=extra)
+    print(
+        f"study {spec.name}: {spec.n_tasks()} run(s) of {', '.join(spec.optimizers)} "
+        f"(pop {spec.pop} × {spec.iters} iterations) → {out}",
+        file=sys.stderr,
+    )
+    with open_executor(
+        workers=args.workers, scheduler=args.scheduler, dask_local=args.dask_local
+    ) as ex:
+        res = run_study(
+            spec,
+            tune_run,
+            out,
+            executor=ex,
+            resume=args.resume,
+            progress=print_progress(sys.stderr),
+            extra_hash=extra,
+        )
     table = res.table3()
     print(table.to_string(index=False))
     if res.records:
         save_figure(plot_convergence(res), out / "convergence.png")
     if res.interrupted:
-        print(f"interrupted: {len(res.records)} of {res.total} run(s) saved; "
-              f"continue with --resume", file=sys.stderr)
+        print(
+            f"interrupted: {len(res.records)} of {res.total} run(s) saved; continue with --resume",
+            file=sys.stderr,
+        )
         return 130
     if res.failures:
-        print(f"{len(res.failures)} run(s) failed: " + "; ".join(
-            f"{k}: {v}" for k, v in list(res.failures.items())[:3]), file=sys.stderr)
+        print(
+            f"{len(res.failures)} run(s) failed: "
+            + "; ".join(f"{k}: {v}" for k, v in list(res.failures.items())[:3]),
+            file=sys.stderr,
+        )
         return 1
     print(f"written to {out}/: table3.csv, table3.md, convergence.png, runs/", file=sys.stderr)
     return 0
@@ -77,14 +101,29 @@ def register(sub: Any) -> None:
     p = sub.add_parser("study", help="run a tuning study (optimizers × seeds), Table 3 statistics")
     p.add_argument("study", help="study file (TOML) with a [study] table")
     p.add_argument("--out", help="study folder (runs are saved there one by one)")
-    p.add_argument("--dry-run", action="store_true",
-                   help="validate the study, its case and the optimizer settings, then stop")
+    p.add_argument(
+        "--dry-run",
+        action="store_true",
+        help="validate the study, its case and the optimizer settings, then stop",
+    )
     g = p.add_mutually_exclusive_group()
-    g.add_argument("--workers", type=int, default=None,
-                   help="local worker processes (default: one per core; 1 = serial)")
+    g.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        help="local worker processes (default: one per core; 1 = serial)",
+    )
     g.add_argument("--scheduler", default=None, help="address of a dask scheduler (tcp://…)")
-    g.add_argument("--dask-local", type=int, default=None, metavar="N",
-                   help="start a dask LocalCluster with N worker processes")
-    p.add_argument("--resume", action="store_true",
-                   help="continue an interrupted study in the same folder (same spec only)")
+    g.add_argument(
+        "--dask-local",
+        type=int,
+        default=None,
+        metavar="N",
+        help="start a dask LocalCluster with N worker processes",
+    )
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue an interrupted study in the same folder (same spec only)",
+    )
     p.set_defaults(func=_cmd_study)

@@ -10,8 +10,14 @@ from lfckit.sim.result import SimulationResult
 
 __all__ = ["plot_responses", "save_figure"]
 
-_UNITS = {"df": "Δf (Hz)", "dptie": "ΔPtie (pu)", "dpm": "ΔPm (pu)", "u": "ΔPc (pu)",
-          "ace": "ACE (pu)", "pg": "ΔPg (pu)"}
+_UNITS = {
+    "df": "Δf (Hz)",
+    "dptie": "ΔPtie (pu)",
+    "dpm": "ΔPm (pu)",
+    "u": "ΔPc (pu)",
+    "ace": "ACE (pu)",
+    "pg": "ΔPg (pu)",
+}
 
 
 def _mpl():
@@ -47,10 +53,14 @@ def plot_responses(
     r0 = results[0]
     if signals is None:
         signals = [f"df{i + 1}" for i in range(r0.n_areas)] + ["dptie1"]
-    labels = list(labels) if labels is not None else [r.label or f"run {k + 1}"
-                                                      for k, r in enumerate(results)]
-    fig, axes = plt.subplots(len(signals), 1, figsize=(8, 2.3 * len(signals)), sharex=True,
-                             squeeze=False)
+    labels = (
+        list(labels)
+        if labels is not None
+        else [r.label or f"run {k + 1}" for k, r in enumerate(results)]
+    )
+    fig, axes = plt.subplots(
+        len(signals), 1, figsize=(8, 2.3 * len(signals)), sharex=True, squeeze=False
+    )
     for ax, sig in zip(axes[:, 0], signals, strict=True):
         for r, lab in zip(results, labels, strict=True):
             if r.y is None:
@@ -58,7 +68,7 @@ def plot_responses(
             q = r.signal_names.index(sig)
             ax.plot(r.t, r.y[:, q], lw=1.2, label=lab)
         kind = sig.rstrip("0123456789")
-        area = sig[len(kind):]
+        area = sig[len(kind) :]
         ax.set_ylabel(f"{_UNITS.get(kind, sig)}\narea {area}" if area else _UNITS.get(kind, sig))
         ax.grid(alpha=0.3)
         ax.axhline(0, color="k", lw=0.5)

@@ -31,8 +31,9 @@ def apply_parameters(case: Case, values: dict[str, float], *, source: str | None
     n = case.system.n_areas
     ctrl = case.controller
     cdata = ctrl.model_dump()
-    per_area = set(getattr(ctrl, "per_area", ())) | ({"kb0"} if cdata.get("kb0") is not None
-                                                     else set())
+    per_area = set(getattr(ctrl, "per_area", ())) | (
+        {"kb0"} if cdata.get("kb0") is not None else set()
+    )
     system = case.system
     changed_ctrl = False
     for name, value in values.items():
@@ -41,23 +42,30 @@ def apply_parameters(case: Case, values: dict[str, float], *, source: str | None
             raise ConfigError(
                 f"column {name!r} must be a parameter name followed by an area number, e.g. "
                 f"kp1 (a unit parameter may add the unit: Tw1.2)",
-                source=source)
+                source=source,
+            )
         par, area = m.group(1), int(m.group(2))
         unit = int(m.group(3)) if m.group(3) else None
         if not 1 <= area <= n:
-            raise ConfigError(f"column {name!r} refers to area {area}, but the system has {n}",
-                              source=source)
+            raise ConfigError(
+                f"column {name!r} refers to area {area}, but the system has {n}", source=source
+            )
         if not isinstance(value, (int, float)) or not math.isfinite(value):
-            raise ConfigError(f"column {name!r}: value {value!r} is not a finite number",
-                              source=source)
+            raise ConfigError(
+                f"column {name!r}: value {value!r} is not a finite number", source=source
+            )
         if unit is not None and par in per_area:
-            raise ConfigError(f"column {name!r}: {par} is a controller parameter, per area "
-                              "only (no unit number)", source=source)
+            raise ConfigError(
+                f"column {name!r}: {par} is a controller parameter, per area only (no unit number)",
+                source=source,
+            )
         if unit is not None and par not in UNIT_PARAMS:
-            raise ConfigError(f"column {name!r}: {par} is not a unit parameter; unit "
-                              f"parameters are {', '.join(UNIT_PARAMS)}", source=source)
-        if par in UNIT_PARAMS and (
-                unit is not None or system.areas[area - 1].units is not None):
+            raise ConfigError(
+                f"column {name!r}: {par} is not a unit parameter; unit "
+                f"parameters are {', '.join(UNIT_PARAMS)}",
+                source=source,
+            )
+        if par in UNIT_PARAMS and (unit is not None or system.areas[area - 1].units is not None):
             try:
                 change = ParameterChange(param=par, area=area, unit=unit, set=float(value))
             except ValidationError as exc:
@@ -81,12 +89,16 @@ def apply_parameters(case: Case, values: dict[str, float], *, source: str | None
                 err = pydantic_error(exc)
                 raise ConfigError(f"column {name!r}: {err.reason}", source=source) from None
         else:
-            valid = sorted(per_area) + list(AREA_PARAMS) + [
-                p for p in UNIT_PARAMS if p not in AREA_PARAMS]
+            valid = (
+                sorted(per_area)
+                + list(AREA_PARAMS)
+                + [p for p in UNIT_PARAMS if p not in AREA_PARAMS]
+            )
             raise ConfigError(
                 f"column {name!r} names no parameter of this case; valid names (with an area "
                 f"number): {', '.join(valid)}",
-                source=source)
+                source=source,
+            )
     from dataclasses import replace
 
     new_ctrl = controller_from_dict(cdata, source=source) if changed_ctrl else ctrl
@@ -114,8 +126,9 @@ def read_sweep(path: str | Path) -> list[dict[str, float]]:
     out = []
     for k, r in enumerate(rows[1:], start=2):
         if len(r) != len(head):
-            raise ConfigError(f"line {k} has {len(r)} values, the header has {len(head)}",
-                              source=str(p))
+            raise ConfigError(
+                f"line {k} has {len(r)} values, the header has {len(head)}", source=str(p)
+            )
         try:
             vals = [float(c) for c in r]
         except ValueError:

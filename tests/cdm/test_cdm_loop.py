@@ -46,8 +46,9 @@ def _decoupled_area_loop(a, sum_T, ac, bc):
 def test_roots_of_ac_d_plus_bc_n_are_the_decoupled_loop_eigenvalues(area):
     sysm = lfckit.paper_two_area()
     a = sysm.areas[area - 1]
-    pp = area_plant_polynomials(D=a.D, M=a.M, R=a.R, B=a.B, Tg=a.Tg, Tt=a.Tt,
-                                sum_T=sysm.sum_T(area))
+    pp = area_plant_polynomials(
+        D=a.D, M=a.M, R=a.R, B=a.B, Tg=a.Tg, Tt=a.Tt, sum_T=sysm.sum_T(area)
+    )
     t2 = table2_cdm_opt()["areas"][area - 1]
     p = np.polyadd(np.polymul(t2["ac"], pp.den), np.polymul(t2["bc"], pp.num))
     roots = np.sort_complex(np.roots(p))
@@ -66,8 +67,11 @@ def test_coupled_two_area_loop_differs_but_is_stable():
     sysm = lfckit.paper_two_area()
     a = sysm.areas[0]
     pp = area_plant_polynomials(D=a.D, M=a.M, R=a.R, B=a.B, Tg=a.Tg, Tt=a.Tt, sum_T=0.2)
-    slow_design = np.roots(np.polyadd(np.polymul(t2["areas"][0]["ac"], pp.den),
-                                      np.polymul(t2["areas"][0]["bc"], pp.num)))
+    slow_design = np.roots(
+        np.polyadd(
+            np.polymul(t2["areas"][0]["ac"], pp.den), np.polymul(t2["areas"][0]["bc"], pp.num)
+        )
+    )
     # slowest pair: −0.869 ± 1.451j decoupled; the coupled loop's slowest pair differs
     assert min(abs(slow_design.real)) == pytest.approx(0.869, abs=2e-3)
     assert abs(min(abs(coupled.real[abs(coupled) > 1e-9])) - 0.869) > 0.01

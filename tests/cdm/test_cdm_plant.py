@@ -122,8 +122,13 @@ def test_area_plant_of_one_thermal_unit_is_the_paper_formula(seed):
     from lfckit.system import Area, System, TieLine
 
     rng = np.random.default_rng(seed)
-    kw = dict(D=rng.uniform(0.005, 0.05), M=rng.uniform(0.05, 0.5), R=rng.uniform(1.5, 4),
-              Tg=rng.uniform(0.05, 0.3), Tt=rng.uniform(0.2, 0.6))
+    kw = dict(
+        D=rng.uniform(0.005, 0.05),
+        M=rng.uniform(0.05, 0.5),
+        R=rng.uniform(1.5, 4),
+        Tg=rng.uniform(0.05, 0.3),
+        Tt=rng.uniform(0.2, 0.6),
+    )
     s = System(areas=[Area(**kw), Area(**kw)], tie_lines=[TieLine(between=(1, 2), T=0.2)])
     got = area_plant(s, 1)
     ref = area_plant_polynomials(**kw, B=s.areas[0].B, sum_T=0.2)
@@ -138,8 +143,7 @@ def test_area_plant_of_an_isolated_multi_unit_area_equals_the_linearised_model()
     from lfckit.cdm import area_plant
     from lfckit.system import Area, System
 
-    s = System(areas=[Area(Kps=68.9566, Tps=11.49, B=0.4312, units=_thg_units())],
-               tie_lines=[])
+    s = System(areas=[Area(Kps=68.9566, Tps=11.49, B=0.4312, units=_thg_units())], tie_lines=[])
     pp = area_plant(s, 1)
     m = plant(s).select(inputs=["pc1"], outputs=["ace1"])
     for w in (1e-3, 0.05, 0.3, 1.0, 4.0, 30.0):

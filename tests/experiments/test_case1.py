@@ -21,8 +21,9 @@ def test_case1_studies_table3_and_tuned_controllers(tiny, tmp_path):
     full = C1.case1_specs()["cdm-opt"]
     assert (full.runs, full.pop, full.iters) == (10, 50, 50)
     seen = []
-    res = C1.run_case1(tmp_path / "c1", quick=True, executor=SerialExecutor(),
-                       progress=lambda k, p: seen.append(k))
+    res = C1.run_case1(
+        tmp_path / "c1", quick=True, executor=SerialExecutor(), progress=lambda k, p: seen.append(k)
+    )
     assert set(res.studies) == set(specs)
     assert all(st.complete for st in res.studies.values())
     assert (tmp_path / "c1" / "cdm-opt" / "COMPLETE").exists()

@@ -12,8 +12,20 @@ import pytest
 
 
 def _cmd(out):
-    return [sys.executable, "-m", "lfckit.cli", "reproduce", "--quick", "--case", "1,2",
-            "--workers", "1", "--no-progress", "--out", str(out)]
+    return [
+        sys.executable,
+        "-m",
+        "lfckit.cli",
+        "reproduce",
+        "--quick",
+        "--case",
+        "1,2",
+        "--workers",
+        "1",
+        "--no-progress",
+        "--out",
+        str(out),
+    ]
 
 
 @pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
@@ -41,4 +53,5 @@ def test_sigkill_reproduce_then_resume(tmp_path):
         assert p.stat().st_mtime_ns == mtime
     for name in ("table3.csv", "table4.csv", "table5.csv"):
         assert (out / name).read_text(encoding="utf-8") == (ref / name).read_text(
-            encoding="utf-8"), name
+            encoding="utf-8"
+        ), name

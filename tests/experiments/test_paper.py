@@ -119,8 +119,11 @@ def test_misprints_refer_to_printed_cells():
 
 def test_paper_consistency_finds_the_three_internal_contradictions():
     found = {(c["table"], c["row"], c["col"]) for c in paper_consistency()}
-    assert found == {("5", "case3", "PI"), ("6", "Tg1+50", "Fuzzy.ITAE"),
-                     ("5/6", "case2/nominal", "Fuzzy.IAE")}
+    assert found == {
+        ("5", "case3", "PI"),
+        ("6", "Tg1+50", "Fuzzy.ITAE"),
+        ("5/6", "case2/nominal", "Fuzzy.IAE"),
+    }
 
 
 def test_cases_as_data():

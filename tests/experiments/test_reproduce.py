@@ -51,8 +51,11 @@ def test_every_table_file_has_every_cell(out):
 
 
 def _ours(out: Path, table: str) -> dict[tuple[str, str], float]:
-    return {(r["row"], r["col"]): float(r["ours"]) for r in _rows(out / f"table{table}.csv")
-            if r["ours"] not in ("", "inf")}
+    return {
+        (r["row"], r["col"]): float(r["ours"])
+        for r in _rows(out / f"table{table}.csv")
+        if r["ours"] not in ("", "inf")
+    }
 
 
 @pytest.mark.parametrize("ctrl", REPRODUCED)
@@ -132,8 +135,10 @@ def test_marked_complete(out):
     lit = _rows(out / "literal.csv")
     assert {r["controller"] for r in lit} == {"CDM-OPT", "PID", "Fuzzy", "CDM", "I"}
     act = _rows(out / "channel_activity.csv")
-    assert any(r["reading"] == "literal" and r["channel"].startswith("grc") and
-               float(r["active_s"]) > 40 for r in act)
+    assert any(
+        r["reading"] == "literal" and r["channel"].startswith("grc") and float(r["active_s"]) > 40
+        for r in act
+    )
 
 
 def test_failure_mid_run_leaves_incomplete(tmp_path):

@@ -39,8 +39,15 @@ def toy_run(task: RunTask) -> dict:
         i = int(np.argmin(f))
         if f[i] < best:
             best, x = float(f[i]), cand[i]
-        history.append({"iteration": it, "best": best, "mean": float(f.mean()),
-                        "evaluations": 1 + (it + 1) * task.pop, "time": 0.0})
+        history.append(
+            {
+                "iteration": it,
+                "best": best,
+                "mean": float(f.mean()),
+                "evaluations": 1 + (it + 1) * task.pop,
+                "time": 0.0,
+            }
+        )
     return {"fun": best, "x": x, "history": history}
 
 
@@ -64,8 +71,16 @@ def worker_report() -> dict:
 
 
 def spec() -> StudySpec:
-    return StudySpec(name="executors", case="case.toml", optimizers=["ga", "pso", "wca"],
-                     runs=4, seed=5, pop=8, iters=12, options={"pso": {"scale": 0.5}})
+    return StudySpec(
+        name="executors",
+        case="case.toml",
+        optimizers=["ga", "pso", "wca"],
+        runs=4,
+        seed=5,
+        pop=8,
+        iters=12,
+        options={"pso": {"scale": 0.5}},
+    )
 
 
 @pytest.fixture(scope="module")
@@ -177,8 +192,10 @@ def test_open_executor_terminates_on_error():
 
 
 def outcomes(result) -> list[tuple]:
-    return [(r.task_id, r.fun, r.x, {k: v for k, v in r.history.items() if k != "time"})
-            for r in result.records]
+    return [
+        (r.task_id, r.fun, r.x, {k: v for k, v in r.history.items() if k != "time"})
+        for r in result.records
+    ]
 
 
 def test_serial_pool_and_dask_give_identical_tables(tmp_path, dask_executor):
@@ -195,8 +212,9 @@ def test_serial_pool_and_dask_give_identical_tables(tmp_path, dask_executor):
             assert table[col].to_numpy().tobytes() == reference[col].to_numpy().tobytes()
         assert outcomes(other) == outcomes(serial)
     for other in (pooled, dasked):  # the runs really ran elsewhere
-        pids = {json.loads((other.out_dir / r.path).read_text())["worker"]["pid"]
-                for r in other.records}
+        pids = {
+            json.loads((other.out_dir / r.path).read_text())["worker"]["pid"] for r in other.records
+        }
         assert os.getpid() not in pids
 
 

@@ -246,8 +246,14 @@ def test_zero_iterations_evaluates_only_the_initial_population(name):
 # --------------------------------------------------------------------------- reproducibility
 def _fingerprint(res):
     h = res.history
-    return (res.x.tobytes(), res.fun, res.nfev, h.best.tobytes(), h.mean.tobytes(),
-            h.nfev.tobytes())
+    return (
+        res.x.tobytes(),
+        res.fun,
+        res.nfev,
+        h.best.tobytes(),
+        h.mean.tobytes(),
+        h.nfev.tobytes(),
+    )
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -288,12 +294,12 @@ def test_callback_gets_each_record_and_can_stop():
         seen.append(record.iteration)
         return record.iteration == 3
 
-    res = minimize(sphere, [-1] * 2, [1] * 2, "wca", pop_size=10, max_iter=20, rng=0,
-                   callback=cb)
+    res = minimize(sphere, [-1] * 2, [1] * 2, "wca", pop_size=10, max_iter=20, rng=0, callback=cb)
     assert seen == [0, 1, 2, 3]
     assert res.nit == 3 and not res.success and "callback" in res.message
-    full = minimize(sphere, [-1] * 2, [1] * 2, "wca", pop_size=10, max_iter=20, rng=0,
-                    callback=lambda r: None)
+    full = minimize(
+        sphere, [-1] * 2, [1] * 2, "wca", pop_size=10, max_iter=20, rng=0, callback=lambda r: None
+    )
     assert full.nit == 20 and full.success
     assert full.history.best[:4].tolist() == res.history.best.tolist()
 
@@ -333,8 +339,16 @@ def test_penalty_rules():
         Penalty(np.nan)
     with pytest.raises(ConfigError):
         Penalty(factor=1.0)
-    res = minimize(lambda x: np.full(len(x), np.nan), [0], [1], "pso", pop_size=5,
-                   max_iter=2, rng=0, penalty=7.0)
+    res = minimize(
+        lambda x: np.full(len(x), np.nan),
+        [0],
+        [1],
+        "pso",
+        pop_size=5,
+        max_iter=2,
+        rng=0,
+        penalty=7.0,
+    )
     assert res.fun == 7.0 and res.n_penalized == 15
 
 

@@ -69,22 +69,36 @@ def test_adaptfeasible_step_size_rule_and_feasibility():
     best = ga._best_by_gen
     for g in range(3, 13):  # step size chosen for generation g, from generations g-1, g-2
         prev = sizes[g - 1]
-        want = min(1.0, prev * 4) if best[g - 1] < best[g - 2] else max(math.sqrt(2**-52),
-                                                                         prev / 4)
+        want = min(1.0, prev * 4) if best[g - 1] < best[g - 2] else max(math.sqrt(2**-52), prev / 4)
         assert sizes[g] == want
 
 
 def test_gaussian_mutation_sigma_follows_scale_and_shrink():
-    ga = GA([-100.0] * 3, [100.0] * 3, pop_size=10, max_iter=4, rng=3, mutation="gaussian",
-            gaussian_scale=0.01)
+    ga = GA(
+        [-100.0] * 3,
+        [100.0] * 3,
+        pop_size=10,
+        max_iter=4,
+        rng=3,
+        mutation="gaussian",
+        gaussian_scale=0.01,
+    )
     ga._gen = 2  # sigma = Scale (ub - lb) (1 - Shrink k / G) = 0.01 * 200 * (1 - 2/4) = 1
     kids = ga._mutate_gaussian(np.zeros((20000, 3)))
     assert kids.std() == pytest.approx(1.0, rel=0.02)
 
 
 def test_gaussian_mutation_sigma_zero_in_last_generation():
-    ga = GA([-1.0] * 2, [1.0] * 2, pop_size=10, max_iter=1, rng=3, mutation="gaussian",
-            elite_count=0, crossover_fraction=0.0)
+    ga = GA(
+        [-1.0] * 2,
+        [1.0] * 2,
+        pop_size=10,
+        max_iter=1,
+        rng=3,
+        mutation="gaussian",
+        elite_count=0,
+        crossover_fraction=0.0,
+    )
     x = ga.ask()
     ga.tell(sphere(x))
     kids = ga.ask()
@@ -167,8 +181,9 @@ def test_de_best_variant_and_dither_run():
 
 # --------------------------------------------------------------------------- CMA-ES
 def test_cmaes_uses_pop_size_x0_and_records_version():
-    es = CMAES([0.0, 10.0], [1.0, 20.0], pop_size=12, max_iter=3, rng=0, x0=[0.5, 15.0],
-               sigma0=0.01)
+    es = CMAES(
+        [0.0, 10.0], [1.0, 20.0], pop_size=12, max_iter=3, rng=0, x0=[0.5, 15.0], sigma0=0.01
+    )
     x = es.ask()
     assert x.shape == (12, 2)
     assert np.allclose(x.mean(axis=0), [0.5, 15.0], atol=0.1)

@@ -97,14 +97,19 @@ PERF = [
 SEEDS = range(5)
 
 
-@pytest.mark.parametrize(("algorithm", "function", "d", "max_iter", "tol_median", "tol_all"),
-                         PERF, ids=[f"{p[0]}-{p[1]}-{p[2]}d" for p in PERF])
+@pytest.mark.parametrize(
+    ("algorithm", "function", "d", "max_iter", "tol_median", "tol_all"),
+    PERF,
+    ids=[f"{p[0]}-{p[1]}-{p[2]}d" for p in PERF],
+)
 def test_reaches_documented_tolerance(algorithm, function, d, max_iter, tol_median, tol_all):
     fn, b = FUNCTIONS[function]
-    finals = np.array([
-        minimize(fn, [-b] * d, [b] * d, algorithm, pop_size=50, max_iter=max_iter, rng=s).fun
-        for s in SEEDS
-    ])
+    finals = np.array(
+        [
+            minimize(fn, [-b] * d, [b] * d, algorithm, pop_size=50, max_iter=max_iter, rng=s).fun
+            for s in SEEDS
+        ]
+    )
     assert np.median(finals) <= tol_median, finals
     assert finals.max() <= tol_all, finals
 

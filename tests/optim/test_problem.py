@@ -24,28 +24,45 @@ SCENARIOS = [{"name": "nominal"}, {"name": "slow", "scale": {"Tg": 1.5, "Tt": 1.
 
 
 def pid_case(**tune_over):
-    tune_tab = {"parameters": ["kp", "ki", "kd"], "lower": [0.0, 0.0, 0.0],
-                "upper": [10.0, 10.0, 10.0], "scenarios": SCENARIOS}
+    tune_tab = {
+        "parameters": ["kp", "ki", "kd"],
+        "lower": [0.0, 0.0, 0.0],
+        "upper": [10.0, 10.0, 10.0],
+        "scenarios": SCENARIOS,
+    }
     tune_tab.update(tune_over)
-    return case_from_dict({
-        "system": {"preset": "paper-two-area"},
-        "controller": {"type": "pid", "kp": [3.883, 4.442], "ki": [8.9908, 8.1478],
-                       "kd": [2.9089, 1.0651]},
-        "scenario": {"t_end": 10.0, "dt": 0.005, "loads": LOADS},
-        "tune": tune_tab,
-    })
+    return case_from_dict(
+        {
+            "system": {"preset": "paper-two-area"},
+            "controller": {
+                "type": "pid",
+                "kp": [3.883, 4.442],
+                "ki": [8.9908, 8.1478],
+                "kd": [2.9089, 1.0651],
+            },
+            "scenario": {"t_end": 10.0, "dt": 0.005, "loads": LOADS},
+            "tune": tune_tab,
+        }
+    )
 
 
 def cdm_case(**tune_over):
-    tune_tab = {"parameters": ["gamma", "tau", "kb0"], "shared": ["gamma", "tau"],
-                "lower": [0.01, 0.1, 1.0], "upper": [30.0, 3.0, 60.0], "scenarios": SCENARIOS}
+    tune_tab = {
+        "parameters": ["gamma", "tau", "kb0"],
+        "shared": ["gamma", "tau"],
+        "lower": [0.01, 0.1, 1.0],
+        "upper": [30.0, 3.0, 60.0],
+        "scenarios": SCENARIOS,
+    }
     tune_tab.update(tune_over)
-    return case_from_dict({
-        "system": {"preset": "paper-two-area"},
-        "controller": {"type": "cdm", "tau": PAPER_TAU, "gamma": PAPER_GAMMA, "kb0": PAPER_KB0},
-        "scenario": {"t_end": 10.0, "dt": 0.005, "loads": LOADS},
-        "tune": tune_tab,
-    })
+    return case_from_dict(
+        {
+            "system": {"preset": "paper-two-area"},
+            "controller": {"type": "cdm", "tau": PAPER_TAU, "gamma": PAPER_GAMMA, "kb0": PAPER_KB0},
+            "scenario": {"t_end": 10.0, "dt": 0.005, "loads": LOADS},
+            "tune": tune_tab,
+        }
+    )
 
 
 # ---------------------------------------------------------------- expansion and bounds
@@ -62,28 +79,32 @@ def test_expansion_and_broadcast():
 
 
 def test_shared_and_per_variable_bounds():
-    p = TuningProblem.from_case(pid_case(shared=["kd"], lower=[0, 1, 0, 2, 0],
-                                         upper=[5, 6, 7, 8, 9]))
+    p = TuningProblem.from_case(
+        pid_case(shared=["kd"], lower=[0, 1, 0, 2, 0], upper=[5, 6, 7, 8, 9])
+    )
     assert p.names == ("kp1", "kp2", "ki1", "ki2", "kd")
     np.testing.assert_array_equal(p.lower, [0, 1, 0, 2, 0])
     ctrl = p.controller([1, 2, 3, 4, 5])
     assert ctrl.per_area_values(2)["kd"] == [5.0, 5.0]
 
 
-@pytest.mark.parametrize(("over", "field"), [
-    ({"parameters": ["kp", "kx"]}, "tune.parameters[2]"),
-    ({"lower": [0.0, 0.0]}, "tune.lower"),
-    ({"upper": [1.0] * 4}, "tune.upper"),
-    ({"lower": [0.0, 5.0, 0.0], "upper": [1.0, 5.0, 1.0]}, "tune.lower"),
-    ({"objective": "MSE"}, "tune.objective"),
-    ({"signals": ["df3"]}, "tune.signals[1]"),
-    ({"window": [0.0, 99.0]}, "tune.window"),
-    ({"dt": 0.003}, "tune.dt"),
-    ({"shared": ["n"]}, "tune.shared[1]"),
-    ({"bogus": 1}, "tune.bogus"),
-    ({"scenarios": [{"scale": {"Hx": 2.0}}]}, "tune.scenarios[1].scale"),
-    ({"scenarios": [{"area": 3, "scale": {"Tg": 2.0}}]}, "tune.scenarios[1].area"),
-])
+@pytest.mark.parametrize(
+    ("over", "field"),
+    [
+        ({"parameters": ["kp", "kx"]}, "tune.parameters[2]"),
+        ({"lower": [0.0, 0.0]}, "tune.lower"),
+        ({"upper": [1.0] * 4}, "tune.upper"),
+        ({"lower": [0.0, 5.0, 0.0], "upper": [1.0, 5.0, 1.0]}, "tune.lower"),
+        ({"objective": "MSE"}, "tune.objective"),
+        ({"signals": ["df3"]}, "tune.signals[1]"),
+        ({"window": [0.0, 99.0]}, "tune.window"),
+        ({"dt": 0.003}, "tune.dt"),
+        ({"shared": ["n"]}, "tune.shared[1]"),
+        ({"bogus": 1}, "tune.bogus"),
+        ({"scenarios": [{"scale": {"Hx": 2.0}}]}, "tune.scenarios[1].scale"),
+        ({"scenarios": [{"area": 3, "scale": {"Tg": 2.0}}]}, "tune.scenarios[1].area"),
+    ],
+)
 def test_bad_tune_table_names_the_field(over, field):
     with pytest.raises(ConfigError) as exc:
         TuningProblem.from_case(pid_case(**over))
@@ -128,8 +149,9 @@ def _one_by_one(p, X):
     for i, x in enumerate(X):
         ctrl = p.controller(x)
         for s, sc in enumerate(p.scenarios):
-            r = lfckit.simulate(p.case, controller=ctrl, scenario=sc, windows=[p.window],
-                                store=False)
+            r = lfckit.simulate(
+                p.case, controller=ctrl, scenario=sc, windows=[p.window], store=False
+            )
             out[i, s] = r.J(0, p.signals)[p.objective]
     return out
 
@@ -155,8 +177,14 @@ def test_sum_and_max_combination_with_weights():
 
 
 def test_area_scenario_and_extra_loads():
-    scen = [{"area": 2, "scale": {"Tt": 1.5}, "set": {"R": 2.5},
-             "loads": [{"type": "step", "area": 1, "size": 0.005, "at": 2.0}]}]
+    scen = [
+        {
+            "area": 2,
+            "scale": {"Tt": 1.5},
+            "set": {"R": 2.5},
+            "loads": [{"type": "step", "area": 1, "size": 0.005, "at": 2.0}],
+        }
+    ]
     p = TuningProblem.from_case(pid_case(scenarios=scen))
     (sc,) = p.scenarios
     assert len(sc.loads) == len(LOADS) + 1
@@ -174,8 +202,10 @@ def test_destabilising_candidate_gets_finite_penalty_above_any_stable_J():
     assert np.all(np.isfinite(j))
     assert p.graded and v[0] == v[2] == 0.0 and 0.0 < v[1] <= 1.0
     # graded: P (1 + v/100) with v = (t1 − t_div)/(t1 − t0), the earliest divergence
-    t_div = min(lfckit.simulate(p.case, controller=p.controller(X[1]), scenario=sc,
-                                store=False).diverged_at for sc in p.scenarios)
+    t_div = min(
+        lfckit.simulate(p.case, controller=p.controller(X[1]), scenario=sc, store=False).diverged_at
+        for sc in p.scenarios
+    )
     assert v[1] == pytest.approx((10.0 - t_div) / 10.0, rel=1e-12)
     assert j[1] == pytest.approx(p.penalty * (1.0 + v[1] / 100.0), rel=1e-12)
     assert p.penalty > 100 * max(j[0], j[2])
@@ -198,10 +228,8 @@ def test_graded_penalty_points_towards_the_feasible_region():
 
 
 def test_fixed_penalty_is_a_constant():
-    p = TuningProblem.from_case(pid_case(lower=[-50.0, -50.0, 0.0], penalty=7.0,
-                                         max_hf_gain=300.0))
-    j = p.evaluate(np.array([[-50, -50, -50, -50, 0.0, 0.0],
-                             [3.883, 4.442, 8.99, 8.15, 9.0, 1.0]]))
+    p = TuningProblem.from_case(pid_case(lower=[-50.0, -50.0, 0.0], penalty=7.0, max_hf_gain=300.0))
+    j = p.evaluate(np.array([[-50, -50, -50, -50, 0.0, 0.0], [3.883, 4.442, 8.99, 8.15, 9.0, 1.0]]))
     assert not p.graded and j.tolist() == [7.0, 7.0]
 
 
@@ -220,8 +248,10 @@ def test_cdm_problem_at_paper_optimum_reproduces_direct_simulation():
     np.testing.assert_allclose(x, [*PAPER_GAMMA, PAPER_TAU, *PAPER_KB0])
     got = p.scenario_costs(x[None])[0]
     direct = CDMController(tau=PAPER_TAU, gamma=PAPER_GAMMA, kb0=PAPER_KB0, design="paper")
-    ref = [lfckit.simulate(p.case, controller=direct, scenario=sc, store=False).J()["IAE"]
-           for sc in p.scenarios]
+    ref = [
+        lfckit.simulate(p.case, controller=direct, scenario=sc, store=False).J()["IAE"]
+        for sc in p.scenarios
+    ]
     np.testing.assert_allclose(got, ref, rtol=1e-6)
     assert p.evaluate(x[None])[0] == pytest.approx(sum(ref), rel=1e-6)
 
@@ -242,16 +272,33 @@ def test_tune_is_reproducible_and_typed():
 def test_tune_run_for_studies(tmp_path):
     import tomli_w
 
-    data = {"system": {"preset": "paper-two-area"},
-            "controller": {"type": "pid", "kp": 1.0, "ki": 1.0, "kd": 0.5},
-            "scenario": {"t_end": 5.0, "dt": 0.01, "loads": LOADS[:2]},
-            "tune": {"parameters": ["kp", "ki", "kd"], "shared": ["kp", "ki", "kd"],
-                     "lower": [0, 0, 0], "upper": [5, 5, 5]}}
+    data = {
+        "system": {"preset": "paper-two-area"},
+        "controller": {"type": "pid", "kp": 1.0, "ki": 1.0, "kd": 0.5},
+        "scenario": {"t_end": 5.0, "dt": 0.01, "loads": LOADS[:2]},
+        "tune": {
+            "parameters": ["kp", "ki", "kd"],
+            "shared": ["kp", "ki", "kd"],
+            "lower": [0, 0, 0],
+            "upper": [5, 5, 5],
+        },
+    }
     path = tmp_path / "case.toml"
     path.write_text(tomli_w.dumps(data))
-    task = RunTask(index=0, task_id="de/run_0", optimizer="de", run=0, grid_index=0,
-                   overrides={"combine": "max", "Tg1": 0.1}, case=str(path), pop=4, iters=1,
-                   options={}, entropy=7, spawn_key=(0,))
+    task = RunTask(
+        index=0,
+        task_id="de/run_0",
+        optimizer="de",
+        run=0,
+        grid_index=0,
+        overrides={"combine": "max", "Tg1": 0.1},
+        case=str(path),
+        pop=4,
+        iters=1,
+        options={},
+        entropy=7,
+        spawn_key=(0,),
+    )
     task = pickle.loads(pickle.dumps(task))
     doc = execute_task(tune_run, task)
     assert len(doc["x"]) == 3 and math.isfinite(doc["fun"]) and doc["nfev"] == 8
@@ -267,5 +314,3 @@ def test_paper_tune_examples_load(name):
     assert x0 is not None and np.all(p.lower <= x0) and np.all(x0 <= p.upper)
     assert p.scenario_names == ("nominal", "Tg, Tt +50 %") and p.dt == 0.005
     assert p.signals == ("df1", "df2") and p.window == (0.0, 60.0)
-
-

@@ -35,8 +35,7 @@ from lfckit.optim.study import (
 )
 
 SRC = str(Path(__file__).resolve().parents[2] / "src")
-STAT_COLUMNS = ["optimizer", "runs", "min", "max", "mean", "std", "median", "best_run",
-                "best_seed"]
+STAT_COLUMNS = ["optimizer", "runs", "min", "max", "mean", "std", "median", "best_run", "best_seed"]
 
 
 # ---------------------------------------------------------------------------- toy run functions
@@ -58,8 +57,15 @@ def sphere_search(task: RunTask) -> dict:
         i = int(np.argmin(f))
         if f[i] < best:
             best, x = float(f[i]), cand[i]
-        history.append({"iteration": it, "best": best, "mean": float(f.mean()),
-                        "evaluations": nfev, "time": 0.0})
+        history.append(
+            {
+                "iteration": it,
+                "best": best,
+                "mean": float(f.mean()),
+                "evaluations": nfev,
+                "time": 0.0,
+            }
+        )
     counter = os.environ.get("LFCKIT_TEST_COUNTER")
     if counter:
         with open(counter, "a", encoding="utf-8") as fh:
@@ -78,16 +84,35 @@ def bad_return(task: RunTask) -> int:
 
 
 def small_spec(**changes) -> StudySpec:
-    base = dict(name="toy", case="case.toml", optimizers=["ga", "pso", "wca"], runs=3, seed=11,
-                pop=6, iters=8, options={"wca": {"scale": 0.3}})
+    base = dict(
+        name="toy",
+        case="case.toml",
+        optimizers=["ga", "pso", "wca"],
+        runs=3,
+        seed=11,
+        pop=6,
+        iters=8,
+        options={"wca": {"scale": 0.3}},
+    )
     base.update(changes)
     return StudySpec(**base)
 
 
 def outcomes(result) -> list[tuple]:
     """What a run computed (everything but its timing)."""
-    return [(r.task_id, r.fun, r.x, r.nfev, r.nit, r.entropy, r.spawn_key,
-             {k: v for k, v in r.history.items() if k != "time"}) for r in result.records]
+    return [
+        (
+            r.task_id,
+            r.fun,
+            r.x,
+            r.nfev,
+            r.nit,
+            r.entropy,
+            r.spawn_key,
+            {k: v for k, v in r.history.items() if k != "time"},
+        )
+        for r in result.records
+    ]
 
 
 def counted(path: Path) -> list[str]:
@@ -142,7 +167,8 @@ def write_study_file(folder: Path, body: str, case: str = "cases/case1.toml") ->
     (folder / "cases").mkdir(exist_ok=True)
     (folder / "cases" / "case1.toml").write_text("[tune]\n")
     path = folder / "study.toml"
-    path.write_text(textwrap.dedent(f"""\
+    path.write_text(
+        textwrap.dedent(f"""\
         [study]
         name = "case1"
         case = "{case}"
@@ -151,12 +177,16 @@ def write_study_file(folder: Path, body: str, case: str = "cases/case1.toml") ->
         seed = 2024
         pop = 50
         iters = 50
-        """) + textwrap.dedent(body))
+        """)
+        + textwrap.dedent(body)
+    )
     return path
 
 
 def test_load_study_resolves_case_against_study_file(tmp_path, monkeypatch):
-    path = write_study_file(tmp_path, """
+    path = write_study_file(
+        tmp_path,
+        """
         [study.options.wca]
         n_sr = 4
 
@@ -165,7 +195,8 @@ def test_load_study_resolves_case_against_study_file(tmp_path, monkeypatch):
 
         [[study.grid]]
         load = 0.02
-        """)
+        """,
+    )
     monkeypatch.chdir("/")
     spec = load_study(path)
     assert spec.case == "cases/case1.toml"  # kept as given
@@ -214,19 +245,28 @@ def test_load_study_missing_case_and_bad_toml(tmp_path):
 
 def test_spec_hash_is_canonical_and_stable(tmp_path):
     a = small_spec()
-    b = StudySpec(iters=8, pop=6, seed=11, runs=3, optimizers=("ga", "pso", "wca"),
-                  case="case.toml", name="toy", options={"wca": {"scale": 0.3}}, grid=None)
+    b = StudySpec(
+        iters=8,
+        pop=6,
+        seed=11,
+        runs=3,
+        optimizers=("ga", "pso", "wca"),
+        case="case.toml",
+        name="toy",
+        options={"wca": {"scale": 0.3}},
+        grid=None,
+    )
     assert spec_hash(a) == spec_hash(b)
     assert spec_hash(a) != spec_hash(small_spec(seed=12))
     assert spec_hash(a, extra="sha256:0") != spec_hash(a, extra="sha256:1")
     # Golden value: a change of the canonical form would orphan every existing study folder.
-    golden = StudySpec(name="g", case="c.toml", optimizers=["wca"], runs=1, seed=0, pop=1,
-                       iters=1)
+    golden = StudySpec(name="g", case="c.toml", optimizers=["wca"], runs=1, seed=0, pop=1, iters=1)
     assert spec_hash(golden) == GOLDEN_HASH
     case = tmp_path / "c.toml"
     case.write_bytes(b"abc")
     assert file_digest(case) == (
-        "sha256:ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad")
+        "sha256:ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
+    )
 
 
 GOLDEN_HASH = "853c445b9a2fb2f9908bf0c1bf263327ba33a00f8fcae4d6dad6ddb487cc5cb9"
@@ -250,19 +290,23 @@ def test_tasks_order_ids_and_seed_scheme():
     for t in tasks:
         assert t.spawn_key == (t.run,)
         assert t.entropy == 11
-        np.testing.assert_array_equal(t.seed_sequence().generate_state(4),
-                                      children[t.run].generate_state(4))
+        np.testing.assert_array_equal(
+            t.seed_sequence().generate_state(4), children[t.run].generate_state(4)
+        )
     # common random numbers: run k is the same stream for every optimizer and grid point
     draws = {(t.optimizer, t.grid_index): t.rng().random() for t in tasks if t.run == 2}
     assert len(set(draws.values())) == 1
 
 
 def test_adding_an_optimizer_or_runs_keeps_other_seeds():
-    before = {t.task_id: t.seed_sequence().generate_state(2).tolist()
-              for t in make_tasks(small_spec(optimizers=["ga", "wca"], options={}))}
-    after = {t.task_id: t.seed_sequence().generate_state(2).tolist()
-             for t in make_tasks(small_spec(optimizers=["ga", "pso", "wca"], runs=5,
-                                            options={}))}
+    before = {
+        t.task_id: t.seed_sequence().generate_state(2).tolist()
+        for t in make_tasks(small_spec(optimizers=["ga", "wca"], options={}))
+    }
+    after = {
+        t.task_id: t.seed_sequence().generate_state(2).tolist()
+        for t in make_tasks(small_spec(optimizers=["ga", "pso", "wca"], runs=5, options={}))
+    }
     for task_id, state in before.items():
         assert after[task_id] == state
 
@@ -273,11 +317,21 @@ def test_adding_an_optimizer_or_runs_keeps_other_seeds():
 def test_serial_study_writes_folder_and_table(tmp_path):
     out = tmp_path / "out"
     seen: list[StudyProgress] = []
-    result = run_study(small_spec(), sphere_search, out, executor=SerialExecutor(),
-                       progress=seen.append, extra_hash="sha256:case")
+    result = run_study(
+        small_spec(),
+        sphere_search,
+        out,
+        executor=SerialExecutor(),
+        progress=seen.append,
+        extra_hash="sha256:case",
+    )
     assert result.complete and not result.interrupted and not result.failures
-    assert [r.task_id for r in result.records][:4] == ["ga/run_0", "ga/run_1", "ga/run_2",
-                                                      "pso/run_0"]
+    assert [r.task_id for r in result.records][:4] == [
+        "ga/run_0",
+        "ga/run_1",
+        "ga/run_2",
+        "pso/run_0",
+    ]
     assert (out / "COMPLETE").exists() and not (out / "INCOMPLETE").exists()
     assert not (out / ".lock").exists()
     study = json.loads((out / "study.json").read_text())
@@ -285,16 +339,30 @@ def test_serial_study_writes_folder_and_table(tmp_path):
     assert study["spec"]["case"] == "case.toml"
     assert {"numpy", "scipy", "numba", "python", "lfckit"} <= set(study["versions"])
     run = json.loads((out / "runs" / "wca" / "run_2.json").read_text())
-    assert run["seed"] == {"entropy": 11, "spawn_key": [2],
-                           "scheme": "numpy.random.SeedSequence(entropy, spawn_key=spawn_key)"}
+    assert run["seed"] == {
+        "entropy": 11,
+        "spawn_key": [2],
+        "scheme": "numpy.random.SeedSequence(entropy, spawn_key=spawn_key)",
+    }
     assert run["spec_hash"] == study["spec_hash"]
     assert set(run["history"]) == {"iteration", "best", "mean", "evaluations", "time"}
     assert len(run["history"]["best"]) == 9
     assert run["runtime_s"] >= 0 and "numpy" in run["versions"]
     # one run reproduced alone from its file
-    task = RunTask(index=0, task_id="wca/run_2", optimizer="wca", run=2, grid_index=None,
-                   overrides={}, case="", pop=6, iters=8, options={"scale": 0.3},
-                   entropy=run["seed"]["entropy"], spawn_key=tuple(run["seed"]["spawn_key"]))
+    task = RunTask(
+        index=0,
+        task_id="wca/run_2",
+        optimizer="wca",
+        run=2,
+        grid_index=None,
+        overrides={},
+        case="",
+        pop=6,
+        iters=8,
+        options={"scale": 0.3},
+        entropy=run["seed"]["entropy"],
+        spawn_key=tuple(run["seed"]["spawn_key"]),
+    )
     assert sphere_search(task)["fun"] == run["fun"]
     # progress
     assert [p.done for p in seen] == list(range(1, 10))
@@ -338,8 +406,14 @@ def test_a_different_spec_is_refused(tmp_path):
     run_study(small_spec(runs=1), sphere_search, out, executor=SerialExecutor())
     for other in (dict(spec=small_spec(runs=2)), dict(spec=small_spec(runs=1), extra="x")):
         with pytest.raises(ConfigError, match="different study spec") as info:
-            run_study(other["spec"], sphere_search, out, executor=SerialExecutor(),
-                      resume=True, extra_hash=other.get("extra"))
+            run_study(
+                other["spec"],
+                sphere_search,
+                out,
+                executor=SerialExecutor(),
+                resume=True,
+                extra_hash=other.get("extra"),
+            )
         assert "use another --out or delete it" in str(info.value)
 
 
@@ -361,8 +435,7 @@ def test_corrupted_run_file_is_moved_aside_and_rerun(tmp_path, monkeypatch):
     counter = tmp_path / "calls.txt"
     monkeypatch.setenv("LFCKIT_TEST_COUNTER", str(counter))
     with pytest.warns(StudyWarning, match="corrupted run file") as record:
-        result = run_study(small_spec(), sphere_search, out, executor=SerialExecutor(),
-                           resume=True)
+        result = run_study(small_spec(), sphere_search, out, executor=SerialExecutor(), resume=True)
     assert len(record) == 2
     assert sorted(counted(counter)) == ["ga/run_2", "pso/run_1"]
     assert len(result.warnings) == 2 and "runs/.corrupt/" in result.warnings[1]
@@ -409,8 +482,9 @@ def test_failed_runs_are_recorded_and_rerun_on_resume(tmp_path):
 
 def test_bad_run_function_output_is_a_clear_failure(tmp_path):
     with pytest.warns(StudyWarning):
-        result = run_study(small_spec(runs=1), bad_return, tmp_path / "o",
-                           executor=SerialExecutor())
+        result = run_study(
+            small_spec(runs=1), bad_return, tmp_path / "o", executor=SerialExecutor()
+        )
     assert "OptimizeResult-like" in result.failures["ga/run_0"]
 
 
@@ -423,8 +497,9 @@ def test_keyboard_interrupt_keeps_finished_runs(tmp_path, monkeypatch):
         if p.done == 4:
             raise KeyboardInterrupt
 
-    result = run_study(small_spec(), sphere_search, out, executor=SerialExecutor(),
-                       progress=stop_after_four)
+    result = run_study(
+        small_spec(), sphere_search, out, executor=SerialExecutor(), progress=stop_after_four
+    )
     assert result.interrupted and not result.complete and len(result.records) == 4
     marker = json.loads((out / "INCOMPLETE").read_text())
     assert marker["state"] == "interrupted" and marker["done"] == 4 and len(marker["missing"]) == 5
@@ -471,15 +546,22 @@ DRIVER = textwrap.dedent("""\
     """)
 
 
-def start_driver(tmp_path: Path, out: Path, counter: Path, workers: int,
-                 sleep: float = 0.3) -> subprocess.Popen:
+def start_driver(
+    tmp_path: Path, out: Path, counter: Path, workers: int, sleep: float = 0.3
+) -> subprocess.Popen:
     driver = tmp_path / "driver.py"
     driver.write_text(DRIVER.format(src=SRC, here=str(Path(__file__).parent)))
-    env = dict(os.environ, LFCKIT_TEST_COUNTER=str(counter), PYTHONPATH=SRC,
-               LFCKIT_TEST_SLEEP=str(sleep))
-    return subprocess.Popen([sys.executable, str(driver), str(out), str(workers)], env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True)
+    env = dict(
+        os.environ, LFCKIT_TEST_COUNTER=str(counter), PYTHONPATH=SRC, LFCKIT_TEST_SLEEP=str(sleep)
+    )
+    return subprocess.Popen(
+        [sys.executable, str(driver), str(out), str(workers)],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
 
 
 def wait_for_runs(out: Path, n: int, proc: subprocess.Popen, timeout: float = 30) -> None:
@@ -494,8 +576,10 @@ def wait_for_runs(out: Path, n: int, proc: subprocess.Popen, timeout: float = 30
 
 
 def snapshot(out: Path) -> dict[str, tuple[int, bytes]]:
-    return {p.relative_to(out).as_posix(): (p.stat().st_mtime_ns, p.read_bytes())
-            for p in (out / "runs").glob("*/run_*.json")}
+    return {
+        p.relative_to(out).as_posix(): (p.stat().st_mtime_ns, p.read_bytes())
+        for p in (out / "runs").glob("*/run_*.json")
+    }
 
 
 def test_sigkill_then_resume_gives_the_uninterrupted_table(tmp_path, monkeypatch):
@@ -512,8 +596,9 @@ def test_sigkill_then_resume_gives_the_uninterrupted_table(tmp_path, monkeypatch
     assert (out / "INCOMPLETE").exists() and (out / ".lock").exists()
     counter.unlink()
     monkeypatch.setenv("LFCKIT_TEST_COUNTER", str(counter))
-    resumed = run_study(small_spec(runs=4), sphere_search, out, executor=SerialExecutor(),
-                        resume=True)
+    resumed = run_study(
+        small_spec(runs=4), sphere_search, out, executor=SerialExecutor(), resume=True
+    )
     assert resumed.complete and (out / "COMPLETE").exists() and not (out / "INCOMPLETE").exists()
     rerun = counted(counter)
     assert len(rerun) == 12 - len(before)
@@ -521,10 +606,10 @@ def test_sigkill_then_resume_gives_the_uninterrupted_table(tmp_path, monkeypatch
     for rel, stamp in before.items():  # finished runs untouched, none rerun
         assert after[rel] == stamp
         assert rel.removeprefix("runs/").removesuffix(".json") not in rerun
-    reference = run_study(small_spec(runs=4), sphere_search, tmp_path / "ref",
-                          executor=SerialExecutor())
-    pd.testing.assert_frame_equal(resumed.table3()[STAT_COLUMNS],
-                                  reference.table3()[STAT_COLUMNS])
+    reference = run_study(
+        small_spec(runs=4), sphere_search, tmp_path / "ref", executor=SerialExecutor()
+    )
+    pd.testing.assert_frame_equal(resumed.table3()[STAT_COLUMNS], reference.table3()[STAT_COLUMNS])
     assert outcomes(resumed) == outcomes(reference)
 
 
@@ -548,7 +633,8 @@ def test_sigint_lets_runs_in_flight_finish(tmp_path):
     assert marker["done"] == finished == int(stdout.split()[1]) < 12
     # every run a worker started was finished and saved
     assert sorted(counted(counter)) == sorted(
-        p.parent.name + "/" + p.stem for p in (out / "runs").glob("*/run_*.json"))
+        p.parent.name + "/" + p.stem for p in (out / "runs").glob("*/run_*.json")
+    )
 
 
 def test_second_sigint_abandons_runs_in_flight(tmp_path):
@@ -586,15 +672,20 @@ def test_grid_study_tables_and_convergence(tmp_path):
     assert (tmp_path / "out" / "runs" / "wca" / "run_2_g1.json").exists()
     table = result.table3()
     assert list(table.columns[:2]) == ["grid", "optimizer"]
-    assert table[["grid", "optimizer"]].values.tolist() == [[0, "ga"], [0, "wca"], [1, "ga"],
-                                                           [1, "wca"]]
+    assert table[["grid", "optimizer"]].values.tolist() == [
+        [0, "ga"],
+        [0, "wca"],
+        [1, "ga"],
+        [1, "wca"],
+    ]
     conv = result.convergence("iteration")
     part = conv[(conv.grid == 1) & (conv.optimizer == "wca")]
     assert part["iteration"].tolist() == list(range(9))
     best = result.best("wca", 1)
     np.testing.assert_array_equal(part["best_run"], np.minimum.accumulate(best.history["best"]))
-    curves = np.array([r.history["best"] for r in result.records
-                       if r.optimizer == "wca" and r.grid_index == 1])
+    curves = np.array(
+        [r.history["best"] for r in result.records if r.optimizer == "wca" and r.grid_index == 1]
+    )
     np.testing.assert_allclose(part["mean"], curves.mean(axis=0), rtol=1e-14)
     np.testing.assert_allclose(part["std"], curves.std(axis=0, ddof=1), rtol=1e-12)
     ev = result.convergence("evaluations")
@@ -632,8 +723,16 @@ def minimize_run(task: RunTask):
     def sphere(x):
         return np.sum((x - 0.3) ** 2, axis=1)
 
-    return minimize(sphere, [-1.0] * 3, [1.0] * 3, algorithm=task.optimizer, pop_size=task.pop,
-                    max_iter=task.iters, rng=task.seed_sequence(), options=task.options)
+    return minimize(
+        sphere,
+        [-1.0] * 3,
+        [1.0] * 3,
+        algorithm=task.optimizer,
+        pop_size=task.pop,
+        max_iter=task.iters,
+        rng=task.seed_sequence(),
+        options=task.options,
+    )
 
 
 def test_study_through_minimize(tmp_path):

@@ -127,8 +127,9 @@ def test_moves_follow_eqs_22_to_24(mode):
 
 def test_swap_stream_becomes_river_and_river_becomes_sea():
     """A candidate better than everything travels stream -> river -> sea in one iteration."""
-    opt = WCA([0.0, 0.0], [1.0, 1.0], pop_size=12, max_iter=5, rng=0, n_sr=3,
-              evaporation_probability=0.0)
+    opt = WCA(
+        [0.0, 0.0], [1.0, 1.0], pop_size=12, max_iter=5, rng=0, n_sr=3, evaporation_probability=0.0
+    )
     opt.tell(sphere(opt.ask() - 2.0))  # optimum outside the box, at the corner (1, 1)
     x = opt.ask()
     nr = opt._n_sr - 1
@@ -145,8 +146,9 @@ def test_swap_stream_becomes_river_and_river_becomes_sea():
 
 # --------------------------------------------------------------------------- evaporation/raining
 def test_no_evaporation_when_disabled():
-    opt = run_wca(rastrigin, *BOX, pop_size=30, max_iter=20, rng=0, d_max=0.0,
-                  evaporation_probability=0.0)
+    opt = run_wca(
+        rastrigin, *BOX, pop_size=30, max_iter=20, rng=0, d_max=0.0, evaporation_probability=0.0
+    )
     assert opt.stats["river_evaporations"] == opt.stats["rained_streams"] == 0
 
 
@@ -163,8 +165,9 @@ def test_every_evaporation_path_and_raining_inside_bounds(sea_raining):
     evaporates every iteration, and all rained streams land inside the bounds."""
     lower, upper = np.array([0.0, -1.0, 3.0]), np.array([0.01, 1.0, 3.5])
     P, T = 20, 15
-    opt = WCA(lower, upper, pop_size=P, max_iter=T, rng=3, d_max=1e6, mu=10.0,
-              sea_raining=sea_raining)
+    opt = WCA(
+        lower, upper, pop_size=P, max_iter=T, rng=3, d_max=1e6, mu=10.0, sea_raining=sea_raining
+    )
     opt.tell(sphere(opt.ask()))
     ns = opt.stream_counts
     for it in range(1, T + 1):
@@ -180,8 +183,17 @@ def test_every_evaporation_path_and_raining_inside_bounds(sea_raining):
 
 
 def test_normal_raining_lands_near_the_sea():
-    opt = WCA([-10.0] * 3, [10.0] * 3, pop_size=20, max_iter=3, rng=5, d_max=1e6,
-              sea_raining="normal", mu=1e-6, evaporation_probability=0.0)
+    opt = WCA(
+        [-10.0] * 3,
+        [10.0] * 3,
+        pop_size=20,
+        max_iter=3,
+        rng=5,
+        d_max=1e6,
+        sea_raining="normal",
+        mu=1e-6,
+        evaporation_probability=0.0,
+    )
     opt.tell(sphere(opt.ask() - 3.0))
     opt.tell(sphere(opt.ask() - 3.0))
     sea = opt.sea[0]
@@ -251,8 +263,7 @@ def reference_wca(objective, lb, ub, npop, nsr, dmax, max_it, rng):
             for j in range(NB[k]):
                 idx = j + int(np.sum(NS[: k + 1]))
                 s = stream[idx]
-                s[0] = np.clip(s[0] + 2 * rng.random((1, nvars))[0] * (river[k][0] - s[0]),
-                               lb, ub)
+                s[0] = np.clip(s[0] + 2 * rng.random((1, nvars))[0] * (river[k][0] - s[0]), lb, ub)
                 s[1] = obj(s[0])
                 if s[1] < river[k][1]:
                     stream[idx], river[k] = river[k], s
@@ -281,8 +292,16 @@ def test_sequential_order_reproduces_the_reference_code(objective, dmax):
     lb, ub = np.full(3, -2.0), np.full(3, 2.0)
     P, T = 16, 12
     sea, evaluated = reference_wca(objective, lb, ub, P, 4, dmax, T, np.random.default_rng(9))
-    opt = WCA(lb, ub, pop_size=P, max_iter=T, rng=9, order="sequential",
-              step_random="reference", d_max=dmax)
+    opt = WCA(
+        lb,
+        ub,
+        pop_size=P,
+        max_iter=T,
+        rng=9,
+        order="sequential",
+        step_random="reference",
+        d_max=dmax,
+    )
     asked = []
     completed = []
     while not opt.done:
@@ -298,6 +317,7 @@ def test_sequential_order_reproduces_the_reference_code(objective, dmax):
 
 def test_sequential_and_batch_both_solve_sphere():
     for order in ("batch", "sequential"):
-        res = minimize(sphere, [-5.12] * 4, [5.12] * 4, "wca", max_iter=80, rng=0,
-                       options={"order": order})
+        res = minimize(
+            sphere, [-5.12] * 4, [5.12] * 4, "wca", max_iter=80, rng=0, options={"order": order}
+        )
         assert res.fun < 1e-8, order

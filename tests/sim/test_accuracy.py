@@ -60,8 +60,11 @@ def test_nonlinear_paper_system(grc, grc_on, gdb):
     sc = Scenario(t_end=30.0, loads=STEP)
     # the describing-function governor's lag leaves the inter-area mode barely damped: the
     # paper's PID is unstable with it (max Re λ = +2.4) and Ki = 0.3/0.2 slightly so
-    ctrls = ((NoController(), IController(ki=[0.1, 0.1])) if gdb == "describing-function"
-             else (IController(ki=[0.3, 0.2]), PID))
+    ctrls = (
+        (NoController(), IController(ki=[0.1, 0.1]))
+        if gdb == "describing-function"
+        else (IController(ki=[0.3, 0.2]), PID)
+    )
     for ctrl in ctrls:
         _check(sysm, ctrl, sc, 1e-3)
 
@@ -82,15 +85,22 @@ def _random_three_area(nonlinear: bool) -> System:
     rng = np.random.default_rng(7)
     areas = []
     for _ in range(3):
-        areas.append(Area(
-            D=float(rng.uniform(0.01, 0.03)), M=float(rng.uniform(0.15, 0.25)),
-            R=float(rng.uniform(2.0, 3.0)), Tg=float(rng.uniform(0.05, 0.1)),
-            Tt=float(rng.uniform(0.3, 0.5)),
-            grc=GRC(rate=0.002) if nonlinear else None,
-            gdb=GDB(model="deadzone", width=0.001) if nonlinear else None,
-        ))
-    tls = [TieLine(between=(1, 2), T=0.2), TieLine(between=(2, 3), T=0.15),
-           TieLine(between=(1, 3), T=0.1)]
+        areas.append(
+            Area(
+                D=float(rng.uniform(0.01, 0.03)),
+                M=float(rng.uniform(0.15, 0.25)),
+                R=float(rng.uniform(2.0, 3.0)),
+                Tg=float(rng.uniform(0.05, 0.1)),
+                Tt=float(rng.uniform(0.3, 0.5)),
+                grc=GRC(rate=0.002) if nonlinear else None,
+                gdb=GDB(model="deadzone", width=0.001) if nonlinear else None,
+            )
+        )
+    tls = [
+        TieLine(between=(1, 2), T=0.2),
+        TieLine(between=(2, 3), T=0.15),
+        TieLine(between=(1, 3), T=0.1),
+    ]
     return System(areas=areas, tie_lines=tls)
 
 
@@ -98,8 +108,10 @@ def _random_three_area(nonlinear: bool) -> System:
 def test_random_three_area(nonlinear):
     sysm = _random_three_area(nonlinear)
     ctrl = PIController(kp=[0.3, 0.2, 0.3], ki=[0.3, 0.25, 0.2])
-    sc = Scenario(t_end=30.0, loads=[LoadStep(area=1, size=0.01, at=1.0),
-                                      LoadStep(area=3, size=-0.005, at=4.0)])
+    sc = Scenario(
+        t_end=30.0,
+        loads=[LoadStep(area=1, size=0.01, at=1.0), LoadStep(area=3, size=-0.005, at=4.0)],
+    )
     worst = _check(sysm, ctrl, sc, 1e-3 if nonlinear else 1e-4)
     if nonlinear:
         res = lfckit.simulate(sysm, ctrl, sc, store=False)

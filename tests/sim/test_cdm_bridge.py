@@ -26,10 +26,16 @@ def test_paper_rows_design_equals_toolkit(seed):
 
 
 def test_cdm_blocks_equal_cdm_state_space():
-    ctrls = [CDMController(ac=[[0.0014, 2.0318, 0.0], [3.0, 60.0, 0.0]],
-                           bc=[[6.9261, 12.4314, 20.5126], [54.0, 32.0]]),
-             CDMController(ac=[[2.0, 150.0, 0.0], [0.0027, 3.9521, 0.0]],
-                           bc=[[100.0, 69.0, 40.0], [11.917, 23.1225, 39.9347]])]
+    ctrls = [
+        CDMController(
+            ac=[[0.0014, 2.0318, 0.0], [3.0, 60.0, 0.0]],
+            bc=[[6.9261, 12.4314, 20.5126], [54.0, 32.0]],
+        ),
+        CDMController(
+            ac=[[2.0, 150.0, 0.0], [0.0027, 3.9521, 0.0]],
+            bc=[[100.0, 69.0, 40.0], [11.917, 23.1225, 39.9347]],
+        ),
+    ]
     sysm = lfckit.paper_two_area()
     blocks = cdm_blocks([sysm, sysm], ctrls)
     for i in range(2):
@@ -68,9 +74,12 @@ def test_exact_design_places_every_coefficient_of_the_target():
         assert abs(y[sig]).max() > 1e-4, sig  # it did respond
 
 
-@pytest.mark.parametrize(("design", "gamma", "match"), [
-    ("exact", [2.5, 2, 2, 2, 2], "needs 7 stability indices gamma, got 5"),
-])
+@pytest.mark.parametrize(
+    ("design", "gamma", "match"),
+    [
+        ("exact", [2.5, 2, 2, 2, 2], "needs 7 stability indices gamma, got 5"),
+    ],
+)
 def test_design_errors_on_the_paper_plant(design, gamma, match):
     from lfckit.control.spec import CDMController
     from lfckit.errors import DesignError
@@ -78,8 +87,9 @@ def test_design_errors_on_the_paper_plant(design, gamma, match):
     from lfckit.system.presets import paper_two_area
 
     with pytest.raises(DesignError, match=match):
-        design_cdm_controller(paper_two_area(),
-                              CDMController(tau=1.0, gamma=gamma, kb0=0.5, design=design))
+        design_cdm_controller(
+            paper_two_area(), CDMController(tau=1.0, gamma=gamma, kb0=0.5, design=design)
+        )
 
 
 def test_multi_unit_areas_get_a_clear_design_error():
@@ -92,16 +102,26 @@ def test_multi_unit_areas_get_a_clear_design_error():
     with pytest.raises(DesignError, match=r"reheat, hydro, gas.*degree 11.*21 stability"):
         design_cdm_controller(s, CDMController(tau=1.0, gamma=[2.5, 2, 2, 2, 2], kb0=0.5))
     with pytest.raises(DesignError, match=r"numerically out of reach.*span \d+ decades"):
-        design_cdm_controller(s, CDMController(tau=1.0, gamma=[2.5] + [2.0] * 20, kb0=0.5,
-                                               design="exact"))
+        design_cdm_controller(
+            s, CDMController(tau=1.0, gamma=[2.5] + [2.0] * 20, kb0=0.5, design="exact")
+        )
 
 
 def test_exact_toolkit_design_refuses_a_short_target():
     from lfckit.cdm import area_plant_polynomials, cdm_design
     from lfckit.errors import DesignError
 
-    pp = area_plant_polynomials(D=0.015, M=0.1667, R=3.0, B=0.015 + 1 / 3, Tg=0.08, Tt=0.4,
-                                sum_T=0.2)
+    pp = area_plant_polynomials(
+        D=0.015, M=0.1667, R=3.0, B=0.015 + 1 / 3, Tg=0.08, Tt=0.4, sum_T=0.2
+    )
     with pytest.raises(DesignError, match=r"degree 6.*expected degree 8.*7 stability"):
-        cdm_design(pp.num, pp.den, deg_ac=4, deg_bc=4, integral=True, kb0=0.5, tau=1.0,
-                   gamma=[2.5, 2, 2, 2, 2])
+        cdm_design(
+            pp.num,
+            pp.den,
+            deg_ac=4,
+            deg_bc=4,
+            integral=True,
+            kb0=0.5,
+            tau=1.0,
+            gamma=[2.5, 2, 2, 2, 2],
+        )

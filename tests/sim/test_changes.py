@@ -23,8 +23,12 @@ def _with_unit(system: System, area: int, unit: int, **kw: float) -> System:
 
 def test_unit_change_equals_the_system_built_with_the_new_value():
     base = thermal_hydro_gas_two_area(nonlinear=True)
-    sc = Scenario(t_end=20.0, dt=0.005, loads=[LoadStep(area=1, size=0.01, at=1.0)],
-                  changes=[ParameterChange(param="Tw", area=1, unit=2, scale=1.5)])
+    sc = Scenario(
+        t_end=20.0,
+        dt=0.005,
+        loads=[LoadStep(area=1, size=0.01, at=1.0)],
+        changes=[ParameterChange(param="Tw", area=1, unit=2, scale=1.5)],
+    )
     changed = apply_changes(base, sc)
     hydro = changed.areas[0].units[1]
     assert hydro.Tw == pytest.approx(1.5) and changed.areas[1].units[1].Tw == 1.0
@@ -32,8 +36,9 @@ def test_unit_change_equals_the_system_built_with_the_new_value():
     ctrl = PIController(kp=[0.1, 0.1], ki=[0.2, 0.2])
     direct = _with_unit(base, 1, 2, Tw=1.5)
     plain = sc.model_copy(update={"changes": []})
-    r1, r2, r0 = simulate_members([Member(base, ctrl, sc), Member(direct, ctrl, plain),
-                                   Member(base, ctrl, plain)], store=True)
+    r1, r2, r0 = simulate_members(
+        [Member(base, ctrl, sc), Member(direct, ctrl, plain), Member(base, ctrl, plain)], store=True
+    )
     np.testing.assert_array_equal(r1.y, r2.y)
     assert not np.array_equal(r1.y, r0.y)  # and the change did change the response
 
@@ -53,19 +58,24 @@ def test_unit_change_without_unit_hits_every_unit_that_has_the_parameter():
 
 def test_area_parameter_changes_still_work_on_one_unit_areas():
     base = paper_two_area()
-    out = apply_changes(base, Scenario(changes=[ParameterChange(param="Tt", area=2,
-                                                                scale=1.25)]))
+    out = apply_changes(base, Scenario(changes=[ParameterChange(param="Tt", area=2, scale=1.25)]))
     assert out.areas[1].Tt == pytest.approx(base.areas[1].Tt * 1.25)
     out = apply_changes(base, Scenario(changes=[ParameterChange(param="Tg", unit=1, set=0.1)]))
     assert out.areas[0].Tg == out.areas[1].Tg == 0.1
 
 
-@pytest.mark.parametrize(("change", "match"), [
-    (dict(param="Tw", area=1, unit=1, scale=2.0), r"unit 1 of area 1 \(reheat\) has no "
-                                                  r"parameter 'Tw'"),
-    (dict(param="Kr", area=1, unit=5, scale=2.0), r"area 1 has 3 unit\(s\), got unit = 5"),
-    (dict(param="Kr", area=1, set=2.0), r"area 1, unit 1: Kr = 2 is not valid"),
-])
+@pytest.mark.parametrize(
+    ("change", "match"),
+    [
+        (
+            dict(param="Tw", area=1, unit=1, scale=2.0),
+            r"unit 1 of area 1 \(reheat\) has no "
+            r"parameter 'Tw'",
+        ),
+        (dict(param="Kr", area=1, unit=5, scale=2.0), r"area 1 has 3 unit\(s\), got unit = 5"),
+        (dict(param="Kr", area=1, set=2.0), r"area 1, unit 1: Kr = 2 is not valid"),
+    ],
+)
 def test_bad_unit_changes_name_the_field(change, match):
     with pytest.raises(ConfigError, match=match) as ei:
         apply_changes(thermal_hydro_gas_two_area(), Scenario(changes=[ParameterChange(**change)]))
@@ -74,8 +84,9 @@ def test_bad_unit_changes_name_the_field(change, match):
 
 def test_bad_changes_on_one_unit_areas():
     with pytest.raises(ConfigError, match="one \\(implicit\\) unit, got unit = 2"):
-        apply_changes(paper_two_area(), Scenario(changes=[ParameterChange(param="Tg", unit=2,
-                                                                           set=0.1)]))
+        apply_changes(
+            paper_two_area(), Scenario(changes=[ParameterChange(param="Tg", unit=2, set=0.1)])
+        )
     with pytest.raises(ConfigError, match="area 1 has no parameter 'Tw'"):
         apply_changes(paper_two_area(), Scenario(changes=[ParameterChange(param="Tw", set=1)]))
     with pytest.raises(ValueError, match="parameter of the area, not of a unit"):

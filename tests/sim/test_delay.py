@@ -52,7 +52,7 @@ def test_delayed_step_is_the_shifted_undelayed_step(d):
         a = y[d:, names.index(sig)]
         b = y0[: n + 1 - d, ref_core.output_names.index(sig)]
         assert np.abs(a - b).max() <= 1e-15 * max(1.0, np.abs(b).max()) * 50, sig
-        assert np.all(y[:d + k0, names.index(sig)] == 0.0)
+        assert np.all(y[: d + k0, names.index(sig)] == 0.0)
     # the delayed control signal is the input shifted, sample by sample
     ud = y[:, names.index("ud1")]
     assert np.array_equal(ud[d:], wp[: n + 1 - d, 1])
@@ -84,8 +84,13 @@ def test_fractional_delay_interpolates_linearly():
 
 @pytest.mark.parametrize("tau", [0.05, 0.0513, 0.001, 0.0])
 def test_delay_kernel_matches_numpy_twin(tau):
-    s = System(areas=[Area(D=0.015, M=0.1667, R=3.0, Tg=0.08, Tt=0.4, delay=tau,
-                           gdb={"width": 0.001}, grc=0.1)])
+    s = System(
+        areas=[
+            Area(
+                D=0.015, M=0.1667, R=3.0, Tg=0.08, Tt=0.4, delay=tau, gdb={"width": 0.001}, grc=0.1
+            )
+        ]
+    )
     c = PIController(kp=0.3, ki=0.5)
     sc = Scenario(t_end=3.0, dt=DT, loads=[LoadStep(area=1, size=0.01, at=0.5)])
     r = simulate_members([Member(s, c, sc)], decimate=1)[0]
@@ -98,8 +103,9 @@ def test_closed_loop_delay_against_pade_model():
     """Kernel with the exact delay vs scipy lsim of the Padé(6) linearisation (the two-area
     paper system, linear, PI control, τ = 0.1 s): they agree to the Padé error."""
     base = paper_two_area(grc=None, gdb=None)
-    s = System(areas=[a.model_copy(update={"delay": 0.1}) for a in base.areas],
-               tie_lines=base.tie_lines)
+    s = System(
+        areas=[a.model_copy(update={"delay": 0.1}) for a in base.areas], tie_lines=base.tie_lines
+    )
     c = PIController(kp=[0.3, 0.3], ki=[0.4, 0.4])
     sc = Scenario(t_end=20.0, dt=DT, loads=[LoadStep(area=1, size=0.01, at=0.0)])
     r = simulate_members([Member(s, c, sc)], decimate=1)[0]

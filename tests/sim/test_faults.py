@@ -32,7 +32,8 @@ def test_unstable_loop_is_stopped_and_marked():
 
 def test_diverged_simulate_cli_exit_3(tmp_path, capsys):
     p = tmp_path / "c.toml"
-    p.write_text("""
+    p.write_text(
+        """
 [system]
 preset = "paper-two-area"
 grc = 1e3
@@ -47,7 +48,9 @@ t_end = 20.0
 area = 1
 type = "step"
 size = 0.01
-""", encoding="utf-8")
+""",
+        encoding="utf-8",
+    )
     assert main(["simulate", str(p), "--json"]) == 3
     out = capsys.readouterr().out
     assert '"success": false' in out and "unstable/diverged at t =" in out
@@ -59,8 +62,11 @@ def test_resource_limits_refused_up_front():
         lfckit.simulate(lfckit.paper_two_area(), IController(ki=[0.3, 0.2]), sc)
     sc2 = Scenario(t_end=1000.0, dt=0.001)
     with pytest.raises(SimulationError, match="decimate"):
-        simulate_members([Member(lfckit.paper_two_area(), IController(ki=[0.3, 0.2]), sc2)] * 50,
-                         store=True, decimate=1)
+        simulate_members(
+            [Member(lfckit.paper_two_area(), IController(ki=[0.3, 0.2]), sc2)] * 50,
+            store=True,
+            decimate=1,
+        )
 
 
 def test_pid_gains_nan_rejected():

@@ -15,12 +15,14 @@ from lfckit.sim.scenario import load_grid
 from lfckit.sim.simulate import Member, simulate_members
 
 CTRLS = {
-    "pid-limited": PIDController(kp=[3.9, 4.4], ki=[9.0, 8.1], kd=[2.9, 1.1], u_min=-0.015,
-                                 u_max=0.015),
-    "cdm": CDMController(ac=[[0.0014, 2.0318, 0.0], [0.0027, 3.9521, 0.0]],
-                         bc=[[6.9261, 12.4314, 20.5126], [11.917, 23.1225, 39.9347]]),
-    "fuzzy": FuzzyPIPDController(ke=[0.75, 0.43], kde=[0.30, 0.31], kpi=[3.4, 6.0],
-                                 kpd=[2.2, 7.9]),
+    "pid-limited": PIDController(
+        kp=[3.9, 4.4], ki=[9.0, 8.1], kd=[2.9, 1.1], u_min=-0.015, u_max=0.015
+    ),
+    "cdm": CDMController(
+        ac=[[0.0014, 2.0318, 0.0], [0.0027, 3.9521, 0.0]],
+        bc=[[6.9261, 12.4314, 20.5126], [11.917, 23.1225, 39.9347]],
+    ),
+    "fuzzy": FuzzyPIPDController(ke=[0.75, 0.43], kde=[0.30, 0.31], kpi=[3.4, 6.0], kpd=[2.2, 7.9]),
 }
 
 
@@ -30,13 +32,24 @@ CTRLS = {
 def test_kernel_matches_numpy_twin(name, gdb, sat_slope):
     sysm = lfckit.paper_two_area(grc=0.004, gdb=gdb, gdb_width=0.002)
     ctrl = resolve_controller(sysm, CTRLS[name])
-    sc = Scenario(t_end=4.0, dt=0.005, loads=[LoadStep(area=1, size=0.02, at=0.5),
-                                              LoadSine(area=2, amplitude=0.01, frequency=0.5)])
+    sc = Scenario(
+        t_end=4.0,
+        dt=0.005,
+        loads=[
+            LoadStep(area=1, size=0.02, at=0.5),
+            LoadSine(area=2, amplitude=0.01, frequency=0.5),
+        ],
+    )
     # two members with different values, same structure
     sys2 = sysm.with_area(2, Tg=0.09)
     slopes = {CH_SAT: sat_slope}
-    res = simulate_members([Member(sysm, ctrl, sc), Member(sys2, ctrl, sc)], store=True,
-                           decimate=1, windows=[(0.0, 4.0)], slopes=slopes)
+    res = simulate_members(
+        [Member(sysm, ctrl, sc), Member(sys2, ctrl, sc)],
+        store=True,
+        decimate=1,
+        windows=[(0.0, 4.0)],
+        slopes=slopes,
+    )
     core = assemble([sysm, sys2], [ctrl, ctrl])
     wp, wm = load_grid(sc, 2)
     y = etd2_numpy(core, wp, wm, sc.dt, sc.n_steps, slopes)

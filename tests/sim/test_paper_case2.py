@@ -17,24 +17,38 @@ from lfckit.sim import LoadStep, Scenario
 SC = Scenario(t_end=50.0, loads=[LoadStep(area=1, size=0.01, at=1.0)])
 CASES = {
     # Table 5 (0–50 s): ISE, ITSE, ITAE, IAE; Table 4 IAE (0–30 s) of Δf1, Δf2, ΔPtie
-    "integral": (IController(ki=[0.3, 0.2]),
-                 (1248e-6, 4149e-6, 1110e-3, 141.3e-3), (73.25e-3, 63.47e-3, 31.39e-3)),
-    "pid": (PIDController(kp=[3.8830, 4.4420], ki=[8.9908, 8.1478], kd=[2.9089, 1.0651]),
-            (11.52e-6, 18.11e-6, 16.62e-3, 6.439e-3), (3.278e-3, 3.161e-3, 0.960e-3)),
-    "cdm-opt": (CDMController(ac=[[0.0014, 2.0318, 0.0], [0.0027, 3.9521, 0.0]],
-                              bc=[[6.9261, 12.4314, 20.5126], [11.917, 23.1225, 39.9347]]),
-                (6.422e-6, 9.192e-6, 9.113e-3, 4.262e-3), (2.179e-3, 2.083e-3, 0.677e-3)),
-    "cdm-ref26": (CDMController(ac=[[2.0, 150.0, 0.0], [3.0, 60.0, 0.0]],
-                                bc=[[100.0, 69.0, 40.0], [100.0, 54.0, 32.0]]),
-                  (611.7e-6, 2395e-6, 661.3e-3, 110.3e-3), (55.08e-3, 55.07e-3, 20.12e-3)),
+    "integral": (
+        IController(ki=[0.3, 0.2]),
+        (1248e-6, 4149e-6, 1110e-3, 141.3e-3),
+        (73.25e-3, 63.47e-3, 31.39e-3),
+    ),
+    "pid": (
+        PIDController(kp=[3.8830, 4.4420], ki=[8.9908, 8.1478], kd=[2.9089, 1.0651]),
+        (11.52e-6, 18.11e-6, 16.62e-3, 6.439e-3),
+        (3.278e-3, 3.161e-3, 0.960e-3),
+    ),
+    "cdm-opt": (
+        CDMController(
+            ac=[[0.0014, 2.0318, 0.0], [0.0027, 3.9521, 0.0]],
+            bc=[[6.9261, 12.4314, 20.5126], [11.917, 23.1225, 39.9347]],
+        ),
+        (6.422e-6, 9.192e-6, 9.113e-3, 4.262e-3),
+        (2.179e-3, 2.083e-3, 0.677e-3),
+    ),
+    "cdm-ref26": (
+        CDMController(
+            ac=[[2.0, 150.0, 0.0], [3.0, 60.0, 0.0]], bc=[[100.0, 69.0, 40.0], [100.0, 54.0, 32.0]]
+        ),
+        (611.7e-6, 2395e-6, 661.3e-3, 110.3e-3),
+        (55.08e-3, 55.07e-3, 20.12e-3),
+    ),
 }
 
 
 @pytest.mark.parametrize("name", list(CASES))
 def test_case2_tables_4_and_5(name):
     ctrl, t5, t4 = CASES[name]
-    r = lfckit.simulate(lfckit.paper_two_area(), ctrl, SC, windows=[(0, 50), (0, 30)],
-                        store=False)
+    r = lfckit.simulate(lfckit.paper_two_area(), ctrl, SC, windows=[(0, 50), (0, 30)], store=False)
     j = r.J(0)
     for got, want in zip((j["ISE"], j["ITSE"], j["ITAE"], j["IAE"]), t5, strict=True):
         assert got == pytest.approx(want, rel=0.01)
@@ -74,8 +88,9 @@ def test_literal_reading_oscillates(name):
 
 def test_cdm_opt_designed_from_tau_gamma_kb0():
     """(τ, γ, K_B0) of Table 2 through the paper-faithful design give the same Case 2 J."""
-    ctrl = CDMController(tau=0.8832, gamma=[25.33, 0.01, 17.62, 9.88, 29.98],
-                         kb0=[20.5126, 39.9347], design="paper")
+    ctrl = CDMController(
+        tau=0.8832, gamma=[25.33, 0.01, 17.62, 9.88, 29.98], kb0=[20.5126, 39.9347], design="paper"
+    )
     r = lfckit.simulate(lfckit.paper_two_area(), ctrl, SC, store=False)
     assert r.J()["IAE"] == pytest.approx(4.262e-3, rel=0.01)
     assert r.J()["ISE"] == pytest.approx(6.422e-6, rel=0.01)
@@ -88,13 +103,16 @@ def test_fuzzy_rows_tables_4_and_5():
     IAE within 0.3 % / 0.8 %. The ΔPtie IAE of Table 4 (0.687e-3) is not reproduced (we get
     1.21e-3) — it looks misprinted (the fuzzy Δf columns all agree).
     """
-    ctrl = FuzzyPIPDController(ke=[0.7514, 0.4311], kde=[0.3033, 0.3074], kpi=[3.3655, 6.0457],
-                               kpd=[2.1726, 7.9261])
-    r = lfckit.simulate(lfckit.paper_two_area(), ctrl, SC, windows=[(0, 50), (0, 30)],
-                        store=False)
+    ctrl = FuzzyPIPDController(
+        ke=[0.7514, 0.4311], kde=[0.3033, 0.3074], kpi=[3.3655, 6.0457], kpd=[2.1726, 7.9261]
+    )
+    r = lfckit.simulate(lfckit.paper_two_area(), ctrl, SC, windows=[(0, 50), (0, 30)], store=False)
     j = r.J(0)
-    for got, want in zip((j["ISE"], j["ITSE"], j["ITAE"], j["IAE"]),
-                         (23.37e-6, 32.06e-6, 12.97e-3, 6.887e-3), strict=True):
+    for got, want in zip(
+        (j["ISE"], j["ITSE"], j["ITAE"], j["IAE"]),
+        (23.37e-6, 32.06e-6, 12.97e-3, 6.887e-3),
+        strict=True,
+    ):
         assert got == pytest.approx(want, rel=0.02)
     assert r.indices("df1", 1)["IAE"] == pytest.approx(3.631e-3, rel=0.01)
     assert r.indices("df2", 1)["IAE"] == pytest.approx(3.246e-3, rel=0.01)

@@ -20,8 +20,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
 from bench_scaling import big_system, ring_system
 
 CTRL = PIController(kp=[0.1] * 3, ki=[0.2] * 3)
-SC = Scenario(t_end=30.0, dt=0.005, loads=[LoadStep(area=1, size=0.01, at=1.0),
-                                            LoadStep(area=3, size=-0.005, at=5.0)])
+SC = Scenario(
+    t_end=30.0,
+    dt=0.005,
+    loads=[LoadStep(area=1, size=0.01, at=1.0), LoadStep(area=3, size=-0.005, at=5.0)],
+)
 SIGNALS = ["df1", "df2", "df3", "dptie1", "dptie2", "dptie3"]
 
 
@@ -36,30 +39,36 @@ def test_exact_part_is_block_diagonal():
 
 
 def test_partition_accuracy_against_fine_dense_reference():
-    fine = simulate_members([Member(big_system(), CTRL, SC.model_copy(update={"dt": 0.0005}))],
-                            partition=False, store=False)[0]
-    res = {p: simulate_members([Member(big_system(), CTRL, SC)], partition=p, store=False)[0]
-           for p in (False, True)}
+    fine = simulate_members(
+        [Member(big_system(), CTRL, SC.model_copy(update={"dt": 0.0005}))],
+        partition=False,
+        store=False,
+    )[0]
+    res = {
+        p: simulate_members([Member(big_system(), CTRL, SC)], partition=p, store=False)[0]
+        for p in (False, True)
+    }
     for p, r in res.items():
         for s in SIGNALS:
             for k in ("ISE", "IAE", "ITAE"):
                 assert r.indices(s)[k] == pytest.approx(fine.indices(s)[k], rel=2e-3), (p, s, k)
     # the explicit coupling costs no accuracy worth the name against the dense exact part
     for s in SIGNALS:
-        assert res[True].indices(s)["IAE"] == pytest.approx(res[False].indices(s)["IAE"],
-                                                            rel=5e-4)
+        assert res[True].indices(s)["IAE"] == pytest.approx(res[False].indices(s)["IAE"], rel=5e-4)
     # coupling channels are internal: not reported as nonlinear channel activity
     assert not any(n.startswith("coupling") for n in res[True].channel_names)
 
 
 def test_partitioned_kernel_matches_numpy_twin():
-    core = partition_core(assemble([big_system()], [CTRL]), state_blocks(
-        assemble([big_system()], [CTRL])))
+    core = partition_core(
+        assemble([big_system()], [CTRL]), state_blocks(assemble([big_system()], [CTRL]))
+    )
     sc = SC.model_copy(update={"t_end": 2.0})
     wp, wm = load_grid(sc, 3)
     y = etd2_numpy(core, wp, wm, sc.dt, sc.n_steps)
-    r = simulate_members([Member(big_system(), CTRL, sc)], partition=True, store=True,
-                         decimate=1, slopes={})[0]  # fixed default slopes, as the twin
+    r = simulate_members(
+        [Member(big_system(), CTRL, sc)], partition=True, store=True, decimate=1, slopes={}
+    )[0]  # fixed default slopes, as the twin
     np.testing.assert_allclose(r.y, y[:, 0, :], rtol=1e-9, atol=1e-13)
 
 
@@ -70,11 +79,14 @@ def test_partitioned_dead_zones_match_numpy_twin():
     from lfckit.system.units import ReheatUnit, ThermalUnit
 
     gdb = GDB(width=0.002)
-    units = [ThermalUnit(alpha=0.6, R=2.4, Tg=0.08, Tt=0.3, gdb=gdb),
-             ReheatUnit(alpha=0.4, R=2.4, Tg=0.08, Tt=0.3, Kr=0.3, Tr=10.0, gdb=gdb)]
-    sysm = System(areas=[Area(Kps=120.0, Tps=20.0, units=units) for _ in range(3)],
-                  tie_lines=[TieLine(between=(i, j), Ks=0.545)
-                             for i, j in ((1, 2), (2, 3), (1, 3))])
+    units = [
+        ThermalUnit(alpha=0.6, R=2.4, Tg=0.08, Tt=0.3, gdb=gdb),
+        ReheatUnit(alpha=0.4, R=2.4, Tg=0.08, Tt=0.3, Kr=0.3, Tr=10.0, gdb=gdb),
+    ]
+    sysm = System(
+        areas=[Area(Kps=120.0, Tps=20.0, units=units) for _ in range(3)],
+        tie_lines=[TieLine(between=(i, j), Ks=0.545) for i, j in ((1, 2), (2, 3), (1, 3))],
+    )
     ctrl = PIController(kp=[0.3] * 3, ki=[0.4] * 3)
     core0 = assemble([sysm], [ctrl])
     assert np.sum(core0.ch_kind == 1) == 6  # six dead zones (partition forced below)
@@ -82,8 +94,9 @@ def test_partitioned_dead_zones_match_numpy_twin():
     sc = Scenario(t_end=3.0, dt=0.005, loads=[LoadStep(area=1, size=0.02, at=0.2)])
     wp, wm = load_grid(sc, 3)
     y = etd2_numpy(core, wp, wm, sc.dt, sc.n_steps)
-    r = simulate_members([Member(sysm, ctrl, sc)], partition=True, store=True, decimate=1,
-                         slopes={})[0]
+    r = simulate_members(
+        [Member(sysm, ctrl, sc)], partition=True, store=True, decimate=1, slopes={}
+    )[0]
     np.testing.assert_allclose(r.y, y[:, 0, :], rtol=1e-9, atol=1e-13)
     y0 = etd2_numpy(core, wp, wm, sc.dt, sc.n_steps, kink=False)
     assert np.max(np.abs(y0[:, 0, :] - r.y)) > 1e-8  # the kink term was exercised
@@ -105,14 +118,19 @@ def test_auto_partition_only_for_weak_coupling():
         strength[name] = coupling_strength(core, state_blocks(core), 0.005)
     assert strength["pi"] <= 0.1 < strength["pid"]
     sc = Scenario(t_end=30.0, dt=0.005, loads=[LoadStep(area=1, size=0.01, at=1.0)])
-    fine = simulate_members([Member(ring_system(3), pid, sc.model_copy(update={"dt": 5e-4}))],
-                            partition=False, store=False)[0]
+    fine = simulate_members(
+        [Member(ring_system(3), pid, sc.model_copy(update={"dt": 5e-4}))],
+        partition=False,
+        store=False,
+    )[0]
 
     def worst(r):
-        return max(abs(r.indices(s)[k] / fine.indices(s)[k] - 1) for s in SIGNALS
-                   for k in ("ISE", "IAE", "ITAE"))
+        return max(
+            abs(r.indices(s)[k] / fine.indices(s)[k] - 1)
+            for s in SIGNALS
+            for k in ("ISE", "IAE", "ITAE")
+        )
 
     auto = simulate_members([Member(ring_system(3), pid, sc)], store=False)[0]
-    forced = simulate_members([Member(ring_system(3), pid, sc)], partition=True,
-                              store=False)[0]
+    forced = simulate_members([Member(ring_system(3), pid, sc)], partition=True, store=False)[0]
     assert worst(auto) < 2e-3 < worst(forced)

@@ -24,11 +24,15 @@ from bench_scaling import big_system
 
 
 def _cores():
-    pid = [PIDController(kp=[3.9, 4.4], ki=[9.0, 8.2], kd=[2.9, 1.1]),
-           PIDController(kp=[1.0, 2.0], ki=[0.5, 0.4], kd=[0.0, 0.3])]
+    pid = [
+        PIDController(kp=[3.9, 4.4], ki=[9.0, 8.2], kd=[2.9, 1.1]),
+        PIDController(kp=[1.0, 2.0], ki=[0.5, 0.4], kd=[0.0, 0.3]),
+    ]
     yield assemble([paper_two_area()] * 2, pid)
-    big = assemble([big_system()] * 2, [PIController(kp=[0.1] * 3, ki=[0.2] * 3),
-                                         PIController(kp=[0.3] * 3, ki=[0.1] * 3)])
+    big = assemble(
+        [big_system()] * 2,
+        [PIController(kp=[0.1] * 3, ki=[0.2] * 3), PIController(kp=[0.3] * 3, ki=[0.1] * 3)],
+    )
     yield big
     yield partition_core(big, state_blocks(big))
 

@@ -25,8 +25,9 @@ def test_step_left_and_right_limits():
 
 
 def test_sine_matches_formula():
-    sc = Scenario(t_end=2.0, dt=0.01, loads=[LoadSine(area=1, amplitude=0.02, frequency=0.5,
-                                                      at=0.5)])
+    sc = Scenario(
+        t_end=2.0, dt=0.01, loads=[LoadSine(area=1, amplitude=0.02, frequency=0.5, at=0.5)]
+    )
     wp, _ = load_grid(sc, 1)
     t = np.arange(201) * 0.01
     want = np.where(t >= 0.5, 0.02 * np.sin(2 * np.pi * 0.5 * (t - 0.5)), 0.0)
@@ -65,8 +66,13 @@ def test_series_bad_csv(tmp_path):
 
 @pytest.mark.parametrize(
     "kwargs",
-    [dict(t_end=1.0, dt=0.03), dict(t_end=-1.0), dict(t_end=1.0, dt=float("nan")),
-     dict(t_end=10, dt=0.01, bogus=1), dict(t_end=10, dt=0.1)],
+    [
+        dict(t_end=1.0, dt=0.03),
+        dict(t_end=-1.0),
+        dict(t_end=1.0, dt=float("nan")),
+        dict(t_end=10, dt=0.01, bogus=1),
+        dict(t_end=10, dt=0.1),
+    ],
 )
 def test_bad_scenarios(kwargs):
     with pytest.raises(ValidationError):

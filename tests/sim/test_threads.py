@@ -28,9 +28,11 @@ assert f(1) == 2
 
 
 def test_simulate_leaves_numba_threading_layer_alone(tmp_path):
-    env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_NUM_THREADS",
-                                                            "LFCKIT_NUM_THREADS")}
+    env = {
+        k: v for k, v in os.environ.items() if k not in ("NUMBA_NUM_THREADS", "LFCKIT_NUM_THREADS")
+    }
     env["NUMBA_CACHE_DIR"] = str(tmp_path)  # cold cache: everything compiles
-    r = subprocess.run([sys.executable, "-c", CODE], env=env, capture_output=True, text=True,
-                       timeout=600)
+    r = subprocess.run(
+        [sys.executable, "-c", CODE], env=env, capture_output=True, text=True, timeout=600
+    )
     assert r.returncode == 0, r.stderr[-2000:]

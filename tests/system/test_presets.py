@@ -15,10 +15,20 @@ from lfckit.sim.scenario import LoadStep, Scenario
 from lfckit.sim.simulate import Member, simulate_members
 from lfckit.system.presets import PRESETS, classic_two_area, thermal_hydro_gas_two_area
 
-STATIC = ["paper-two-area-linear", "classic-two-area", "thermal-hydro-gas-two-area",
-          "thermal-hydro-gas-two-area-grc", "three-area"]
-KI = {"paper-two-area-linear": 0.2, "classic-two-area": 0.3, "thermal-hydro-gas-two-area": 0.25,
-      "thermal-hydro-gas-two-area-grc": 0.25, "three-area": 0.1}
+STATIC = [
+    "paper-two-area-linear",
+    "classic-two-area",
+    "thermal-hydro-gas-two-area",
+    "thermal-hydro-gas-two-area-grc",
+    "three-area",
+]
+KI = {
+    "paper-two-area-linear": 0.2,
+    "classic-two-area": 0.3,
+    "thermal-hydro-gas-two-area": 0.25,
+    "thermal-hydro-gas-two-area-grc": 0.25,
+    "three-area": 0.1,
+}
 DPL = 0.01
 
 
@@ -62,7 +72,8 @@ def test_classic_two_area_stability_statement():
     lam = linearize(classic_two_area(), NoController()).poles()
     assert lam.real.max() < 0
     assert np.isclose(lam[np.argmax(lam.real)], -0.4973 + 3.5221j, atol=1e-3) or np.isclose(
-        lam[np.argmax(lam.real)], -0.4973 - 3.5221j, atol=1e-3)
+        lam[np.argmax(lam.real)], -0.4973 - 3.5221j, atol=1e-3
+    )
     bad = linearize(classic_two_area(Ks=3.424), NoController()).poles()
     assert 0 < bad.real.max() < 2e-3  # just unstable: the "2π applied twice" reading
 

@@ -40,8 +40,9 @@ def test_system_checks_tie_lines():
     with pytest.raises(ValidationError, match="refers to area 3"):
         System(areas=[a, a], tie_lines=[TieLine(between=(1, 3), T=0.1)])
     with pytest.raises(ValidationError, match="duplicate"):
-        System(areas=[a, a], tie_lines=[TieLine(between=(1, 2), T=0.1),
-                                        TieLine(between=(2, 1), T=0.2)])
+        System(
+            areas=[a, a], tie_lines=[TieLine(between=(1, 2), T=0.1), TieLine(between=(2, 1), T=0.2)]
+        )
 
 
 def test_paper_preset_table1():

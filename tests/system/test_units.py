@@ -29,8 +29,9 @@ from lfckit.system.units import GasUnit, HydroUnit, ReheatUnit, ThermalUnit
 BIG_R = 1e12
 
 
-def run_core(core, w: np.ndarray, dt: float, w_minus: np.ndarray | None = None,
-             slopes: dict | None = None) -> np.ndarray:
+def run_core(
+    core, w: np.ndarray, dt: float, w_minus: np.ndarray | None = None, slopes: dict | None = None
+) -> np.ndarray:
     """Integrate a one-member core with inputs ``w`` (n_steps+1, nw); return y (n, ny)."""
     plan = make_plan(core, dt, slopes)
     n_steps = w.shape[0] - 1
@@ -39,16 +40,56 @@ def run_core(core, w: np.ndarray, dt: float, w_minus: np.ndarray | None = None,
     wp = np.ascontiguousarray(w[None])
     wm = np.ascontiguousarray((w if w_minus is None else w_minus)[None])
     store = np.zeros((n_steps + 1, ny, 1))
-    args = dict(integ=np.zeros((1, ny, 4, 1)), ymax=np.full((1, ny, 1), -np.inf),
-                ymin=np.full((1, ny, 1), np.inf), t_last=np.full((1, ny, 1), -1.0),
-                yfin=np.zeros((1, ny, 1)), active=np.zeros((nv, 1)), t_div=np.full(1, np.inf))
-    etd2_batch(plan.phi_val, plan.g1_val, plan.g2_val, plan.phi_ptr, plan.phi_idx, plan.g_ptr,
-               plan.g_idx, plan.z_ptr, plan.z_idx, plan.z_val, plan.ch_kind,
-               plan.ch_zrow, plan.ch_par, plan.ch_order, plan.ch_slope, plan.y_ptr, plan.y_idx,
-               plan.y_val, wp, wm, np.zeros(1, dtype=np.int64), np.zeros((core.nx, 1)), dt,
-               n_steps, np.zeros(1, dtype=np.int64), np.array([n_steps]), np.full(ny, 1e-5), 1,
-               store, 1e6, plan.rule_table, plan.fuzzy_mode, args["integ"], args["ymax"],
-               args["ymin"], args["t_last"], args["yfin"], args["active"], args["t_div"])
+    args = dict(
+        integ=np.zeros((1, ny, 4, 1)),
+        ymax=np.full((1, ny, 1), -np.inf),
+        ymin=np.full((1, ny, 1), np.inf),
+        t_last=np.full((1, ny, 1), -1.0),
+        yfin=np.zeros((1, ny, 1)),
+        active=np.zeros((nv, 1)),
+        t_div=np.full(1, np.inf),
+    )
+    etd2_batch(
+        plan.phi_val,
+        plan.g1_val,
+        plan.g2_val,
+        plan.phi_ptr,
+        plan.phi_idx,
+        plan.g_ptr,
+        plan.g_idx,
+        plan.z_ptr,
+        plan.z_idx,
+        plan.z_val,
+        plan.ch_kind,
+        plan.ch_zrow,
+        plan.ch_par,
+        plan.ch_order,
+        plan.ch_slope,
+        plan.y_ptr,
+        plan.y_idx,
+        plan.y_val,
+        wp,
+        wm,
+        np.zeros(1, dtype=np.int64),
+        np.zeros((core.nx, 1)),
+        dt,
+        n_steps,
+        np.zeros(1, dtype=np.int64),
+        np.array([n_steps]),
+        np.full(ny, 1e-5),
+        1,
+        store,
+        1e6,
+        plan.rule_table,
+        plan.fuzzy_mode,
+        args["integ"],
+        args["ymax"],
+        args["ymin"],
+        args["t_last"],
+        args["yfin"],
+        args["active"],
+        args["t_div"],
+    )
     return store[:, :, 0]
 
 
@@ -87,8 +128,9 @@ UNITS = {
 }
 
 
-def open_loop_step(area: Area, dt: float, t_end: float, slopes: dict | None = None
-                   ) -> tuple[np.ndarray, object, np.ndarray]:
+def open_loop_step(
+    area: Area, dt: float, t_end: float, slopes: dict | None = None
+) -> tuple[np.ndarray, object, np.ndarray]:
     core = assemble([System(areas=[area])], [NoController()], open_loop=True)
     n = round(t_end / dt)
     wp, wm = step_input(n, len(core.w_names), core.w_names.index("pc1"))
@@ -113,21 +155,33 @@ def test_unit_step_response_matches_transfer_function(kind):
     assert math.isclose(u.static_gain, 1 / par.get("c", 1.0), rel_tol=1e-12)
     n2, d2 = u.transfer_function()
     for s0 in (0.3j, 2.0 + 1j):
-        assert np.isclose(np.polyval(n2, s0) / np.polyval(d2, s0),
-                          np.polyval(num, s0) / np.polyval(den, s0), rtol=1e-12)
+        assert np.isclose(
+            np.polyval(n2, s0) / np.polyval(d2, s0),
+            np.polyval(num, s0) / np.polyval(den, s0),
+            rtol=1e-12,
+        )
 
 
 def test_single_thermal_unit_list_equals_implicit_area():
     """``units = [thermal, alpha = 1]`` is the implicit unit (to round-off, closed loop)."""
-    imp = [Area(D=0.015, M=0.1667, R=3.0, Tg=0.08, Tt=0.4),
-           Area(D=0.016, M=0.2017, R=2.73, Tg=0.06, Tt=0.44)]
-    lst = [Area(D=a.D, M=a.M, B=a.B, units=[dict(type="thermal", R=a.R, Tg=a.Tg, Tt=a.Tt)])
-           for a in imp]
+    imp = [
+        Area(D=0.015, M=0.1667, R=3.0, Tg=0.08, Tt=0.4),
+        Area(D=0.016, M=0.2017, R=2.73, Tg=0.06, Tt=0.44),
+    ]
+    lst = [
+        Area(D=a.D, M=a.M, B=a.B, units=[dict(type="thermal", R=a.R, Tg=a.Tg, Tt=a.Tt)])
+        for a in imp
+    ]
     tl = [TieLine(between=(1, 2), T=0.2)]
     ctrl = PIDController(kp=[3.9, 4.4], ki=[9.0, 8.1], kd=[2.9, 1.1])
     sc = Scenario(t_end=10.0, dt=0.002, loads=[LoadStep(area=1, size=0.01, at=1.0)])
-    r = simulate_members([Member(System(areas=imp, tie_lines=tl), ctrl, sc),
-                          Member(System(areas=lst, tie_lines=tl), ctrl, sc)], decimate=1)
+    r = simulate_members(
+        [
+            Member(System(areas=imp, tie_lines=tl), ctrl, sc),
+            Member(System(areas=lst, tie_lines=tl), ctrl, sc),
+        ],
+        decimate=1,
+    )
     k = len(r[0].signal_names)
     assert r[1].signal_names[:k] == r[0].signal_names
     assert np.abs(r[0].y - r[1].y[:, :k]).max() < 1e-14
@@ -136,8 +190,12 @@ def test_single_thermal_unit_list_equals_implicit_area():
 def test_unit_grc_limits_the_gate_rate():
     """A hydro unit's GRC clips the gate (servomotor) rate to the given pu/s."""
     rate = 0.02
-    area = Area(D=0.0145, M=0.1666, B=0.43, units=[dict(type="hydro", R=BIG_R, Rt=5.75 * BIG_R,
-                                                       Tr=5.0, Tg=0.2, Tw=1.0, grc=rate)])
+    area = Area(
+        D=0.0145,
+        M=0.1666,
+        B=0.43,
+        units=[dict(type="hydro", R=BIG_R, Rt=5.75 * BIG_R, Tr=5.0, Tg=0.2, Tw=1.0, grc=rate)],
+    )
     dt = 0.002
     _, core, y = open_loop_step(area, dt, 10.0, {CH_SAT: 0.0})  # binding regime exact
     gate = y[:, core.output_names.index("pg1")]
@@ -148,11 +206,36 @@ def test_unit_grc_limits_the_gate_rate():
 
 def test_unit_gdb_per_governor():
     """Each unit gets its own dead zone (channel names gdb<area>.<unit>)."""
-    area = Area(D=0.0145, M=0.1666, B=0.43, units=[
-        dict(type="reheat", alpha=0.6, R=2.4, Tg=0.08, Tt=0.3, Kr=0.3, Tr=10.0,
-             gdb={"width": 0.001}, grc=0.1 / 60),
-        dict(type="gas", alpha=0.4, R=2.4, X=0.6, Y=1.0, b=0.05, T_F=0.23, T_CR=0.01, T_CD=0.2,
-             gdb={"model": "backlash", "width": 0.001})])
+    area = Area(
+        D=0.0145,
+        M=0.1666,
+        B=0.43,
+        units=[
+            dict(
+                type="reheat",
+                alpha=0.6,
+                R=2.4,
+                Tg=0.08,
+                Tt=0.3,
+                Kr=0.3,
+                Tr=10.0,
+                gdb={"width": 0.001},
+                grc=0.1 / 60,
+            ),
+            dict(
+                type="gas",
+                alpha=0.4,
+                R=2.4,
+                X=0.6,
+                Y=1.0,
+                b=0.05,
+                T_F=0.23,
+                T_CR=0.01,
+                T_CD=0.2,
+                gdb={"model": "backlash", "width": 0.001},
+            ),
+        ],
+    )
     core = assemble([System(areas=[area])], [PIDController(kp=0.1, ki=0.2, kd=0.0)])
     assert core.ch_names == ("gdb1.1", "grc1.1", "gdb1.2")
 
@@ -161,11 +244,36 @@ def test_unit_gdb_per_governor():
     ("units", "match"),
     [
         ([dict(type="thermal", alpha=0.5, R=2.4, Tg=0.08, Tt=0.3)], "sum to 1"),
-        ([dict(type="hydro", R=2.4, Rt=13.8, Tr=5, Tg=0.2, Tw=1, grc={"rate": 0.1,
-                                                                     "on": "turbine"})],
-         "gate opening"),
-        ([dict(type="gas", R=2.4, X=0.6, Y=1, b=0.05, T_F=0.23, T_CR=0.01, T_CD=0.2,
-               gdb={"model": "describing-function"})], "steam governor"),
+        (
+            [
+                dict(
+                    type="hydro",
+                    R=2.4,
+                    Rt=13.8,
+                    Tr=5,
+                    Tg=0.2,
+                    Tw=1,
+                    grc={"rate": 0.1, "on": "turbine"},
+                )
+            ],
+            "gate opening",
+        ),
+        (
+            [
+                dict(
+                    type="gas",
+                    R=2.4,
+                    X=0.6,
+                    Y=1,
+                    b=0.05,
+                    T_F=0.23,
+                    T_CR=0.01,
+                    T_CD=0.2,
+                    gdb={"model": "describing-function"},
+                )
+            ],
+            "steam governor",
+        ),
         ([dict(type="nuclear", R=2.4)], "type"),
         ([dict(type="thermal", R=2.4, Tg=0.08, Tt=0.3, Tx=1.0)], "Extra inputs"),
     ],
@@ -180,8 +288,14 @@ def test_units_exclude_area_unit_fields():
         Area(D=0.01, M=0.16, R=2.4, units=[dict(type="thermal", R=2.4, Tg=0.08, Tt=0.3)])
     with pytest.raises(ValidationError, match="missing Tt"):
         Area(D=0.01, M=0.16, R=2.4, Tg=0.08)
-    a = Area(D=0.01, M=0.16, units=[dict(type="thermal", alpha=0.5, R=2.4, Tg=0.08, Tt=0.3),
-                                    dict(type="thermal", alpha=0.5, R=3.0, Tg=0.08, Tt=0.3)])
+    a = Area(
+        D=0.01,
+        M=0.16,
+        units=[
+            dict(type="thermal", alpha=0.5, R=2.4, Tg=0.08, Tt=0.3),
+            dict(type="thermal", alpha=0.5, R=3.0, Tg=0.08, Tt=0.3),
+        ],
+    )
     assert math.isclose(a.B, 0.01 + 1 / 2.4 + 1 / 3.0) and a.B == a.beta
     assert Area.model_validate(a.model_dump()) == a
 
@@ -191,5 +305,16 @@ def test_hydro_grc_number_means_gate():
     assert u.grc.on == "governor" and u.grc_block() == 1
     assert ThermalUnit(R=2.4, Tg=0.08, Tt=0.3, grc=0.1).grc_block() == 1
     assert ReheatUnit(R=2.4, Tg=0.08, Tt=0.3, Kr=0.3, Tr=10).static_gain == 1.0
-    assert GasUnit(R=2.4, X=0.6, Y=1, b=0.05, T_F=0.23, T_CR=0.01, T_CD=0.2,
-                   grc={"rate": 0.1, "on": "governor"}).grc_block() == 1
+    assert (
+        GasUnit(
+            R=2.4,
+            X=0.6,
+            Y=1,
+            b=0.05,
+            T_F=0.23,
+            T_CR=0.01,
+            T_CD=0.2,
+            grc={"rate": 0.1, "on": "governor"},
+        ).grc_block()
+        == 1
+    )

@@ -207,5 +207,6 @@ def area_plant(system: System, area: int) -> PlantPolynomials:
     inner = np.polyadd(np.polymul([a.M, a.D], poly_of(lcm)), droop)
     den = np.append(inner, 0.0)
     num = np.trim_zeros(num, "f") if np.any(num != 0.0) else np.zeros(1)
-    return PlantPolynomials(np.ascontiguousarray(num, dtype=float),
-                            np.ascontiguousarray(den, dtype=float))
+    return PlantPolynomials(
+        np.ascontiguousarray(num, dtype=float), np.ascontiguousarray(den, dtype=float)
+    )

@@ -221,11 +221,6 @@ class FuzzyPIPDController(_Base):
 
 
 ControllerSpec = Annotated[
-    NoController
-    | IController
-    | PIController
-    | PIDController
-    | CDMController
-    | FuzzyPIPDController,
+    NoController | IController | PIController | PIDController | CDMController | FuzzyPIPDController,
     Field(discriminator="type"),
 ]

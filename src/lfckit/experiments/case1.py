@@ -49,9 +49,14 @@ def case1_specs(*, quick: bool = False) -> dict[str, Any]:
         except ConfigError:
             continue  # that case file is not shipped (yet): no study for it
         out[key] = StudySpec(
-            name=f"case1-{key}{'-quick' if quick else ''}", case=str(path),
-            optimizers=_OPTIMIZERS[key], runs=budget["runs"] if key == "cdm-opt" else 1,
-            seed=SEED, pop=budget["pop"], iters=budget["iters"])
+            name=f"case1-{key}{'-quick' if quick else ''}",
+            case=str(path),
+            optimizers=_OPTIMIZERS[key],
+            runs=budget["runs"] if key == "cdm-opt" else 1,
+            seed=SEED,
+            pop=budget["pop"],
+            iters=budget["iters"],
+        )
     return out
 
 
@@ -82,10 +87,13 @@ class Case1Result:
         if st is None:
             return {}
         df = st.table3()
-        return {r["optimizer"].upper(): {k: float(r[k]) for k in
-                                         ("min", "max", "mean", "std", "median", "runs",
-                                          "mean_time_s")}
-                for r in df.to_dict("records")}
+        return {
+            r["optimizer"].upper(): {
+                k: float(r[k])
+                for k in ("min", "max", "mean", "std", "median", "runs", "mean_time_s")
+            }
+            for r in df.to_dict("records")
+        }
 
 
 def penalty_stats(study: Any) -> dict[str, dict[str, float]]:
@@ -102,8 +110,9 @@ def penalty_stats(study: Any) -> dict[str, dict[str, float]]:
 
     out: dict[str, dict[str, float]] = {}
     for rec in study.records:
-        d = out.setdefault(rec.optimizer.upper(), {"runs": 0, "runs_at_penalty": 0,
-                                                   "_pen": 0, "_nfev": 0})
+        d = out.setdefault(
+            rec.optimizer.upper(), {"runs": 0, "runs_at_penalty": 0, "_pen": 0, "_nfev": 0}
+        )
         d["runs"] += 1
         d["runs_at_penalty"] += rec.fun >= 1e3
         try:
@@ -157,9 +166,15 @@ def run_case1(
     def one(key: str, spec: Any, ex: cf.Executor) -> None:
         try:
             cb = (lambda p, k=key: progress(k, p)) if progress else None
-            results[key] = run_study(spec, tune_run, out / key, executor=ex, resume=resume,
-                                     progress=cb,
-                                     extra_hash={"case": file_digest(spec.case_path())})
+            results[key] = run_study(
+                spec,
+                tune_run,
+                out / key,
+                executor=ex,
+                resume=resume,
+                progress=cb,
+                extra_hash={"case": file_digest(spec.case_path())},
+            )
         except BaseException as exc:  # re-raised in the calling thread
             errors[key] = exc
 
@@ -167,8 +182,7 @@ def run_case1(
         # longest single run first (the fuzzy one), so it is not the tail of the schedule
         rank = {"fuzzy": 0, "cdm-opt": 1, "pid": 2}
         order = sorted(specs, key=lambda k: rank.get(k, 3))
-        threads = [threading.Thread(target=one, args=(k, specs[k], ex), daemon=True)
-                   for k in order]
+        threads = [threading.Thread(target=one, args=(k, specs[k], ex), daemon=True) for k in order]
         for th in threads:
             th.start()
         for th in threads:
@@ -183,10 +197,13 @@ def run_case1(
             notes.append(f"{name}.toml is not shipped: no '{key}' study, no tuned {key}")
     for key, st in results.items():
         if not st.complete:
-            notes.append(f"study {key}: {len(st.records)} of {st.total} runs finished "
-                         f"(failures: {dict(st.failures)})")
-    return Case1Result(results, quick, _paper_optimum_J(specs), time.perf_counter() - t0,
-                       tuple(notes))
+            notes.append(
+                f"study {key}: {len(st.records)} of {st.total} runs finished "
+                f"(failures: {dict(st.failures)})"
+            )
+    return Case1Result(
+        results, quick, _paper_optimum_J(specs), time.perf_counter() - t0, tuple(notes)
+    )
 
 
 def _paper_optimum_J(specs: dict[str, Any]) -> float:

@@ -28,9 +28,13 @@ __all__ = [
 ]
 
 _YLABEL = {"df1": "Δf1 (Hz)", "df2": "Δf2 (Hz)", "dptie1": "ΔPtie (pu)"}
-_STYLE = {"CDM-OPT": dict(color="C3", lw=1.8), "PID": dict(color="C0", lw=1.2),
-          "Fuzzy": dict(color="C2", lw=1.2), "CDM": dict(color="C1", lw=1.2),
-          "I": dict(color="C7", lw=1.2)}
+_STYLE = {
+    "CDM-OPT": dict(color="C3", lw=1.8),
+    "PID": dict(color="C0", lw=1.2),
+    "Fuzzy": dict(color="C2", lw=1.2),
+    "CDM": dict(color="C1", lw=1.2),
+    "I": dict(color="C7", lw=1.2),
+}
 
 
 def _figure(w: float, h: float) -> Any:
@@ -51,9 +55,14 @@ def _label(name: str) -> str:
     return "I (paper's 'PI')" if name == "I" else name
 
 
-def fig_case(results: Mapping[str, SimulationResult], scenario: Any, *, title: str,
-             tuned: Mapping[str, SimulationResult] | None = None,
-             t_max: float | None = None) -> Any:
+def fig_case(
+    results: Mapping[str, SimulationResult],
+    scenario: Any,
+    *,
+    title: str,
+    tuned: Mapping[str, SimulationResult] | None = None,
+    t_max: float | None = None,
+) -> Any:
     """Figs. 5–8: load profile(s), Δf1, Δf2 and ΔPtie of every controller.
 
     Dashed lines are lfckit's own tuned controllers (when given).
@@ -93,15 +102,22 @@ def fig_case(results: Mapping[str, SimulationResult], scenario: Any, *, title: s
     return fig
 
 
-def fig_fig9(fig9: Mapping[tuple[str, tuple[float, float]], SimulationResult],
-             controllers: Sequence[str], scales: Sequence[float], *, window: int = 1) -> Any:
+def fig_fig9(
+    fig9: Mapping[tuple[str, tuple[float, float]], SimulationResult],
+    controllers: Sequence[str],
+    scales: Sequence[float],
+    *,
+    window: int = 1,
+) -> Any:
     """Fig. 9: J = IAE(Δf1) + IAE(Δf2) over 0–50 s for Tg and Tt of both areas scaled."""
     nc = len(controllers)
     fig = _figure(4.2 * nc, 4.0)
     axes = np.atleast_1d(fig.subplots(1, nc))
     pct = [f"{(s - 1) * 100:+.0f} %" for s in scales]
-    vals = {c: np.array([[fig9[(c, (sg, st))].J(window)["IAE"] for st in scales]
-                         for sg in scales]) for c in controllers}
+    vals = {
+        c: np.array([[fig9[(c, (sg, st))].J(window)["IAE"] for st in scales] for sg in scales])
+        for c in controllers
+    }
     vmax = max(np.nanmax(v) for v in vals.values())
     vmin = min(np.nanmin(v) for v in vals.values())
     im = None
@@ -110,8 +126,15 @@ def fig_fig9(fig9: Mapping[tuple[str, tuple[float, float]], SimulationResult],
         im = ax.imshow(v, origin="lower", cmap="viridis", vmin=vmin * 1e3, vmax=vmax * 1e3)
         for i in range(len(scales)):
             for j in range(len(scales)):
-                ax.text(j, i, f"{v[i, j]:.2f}", ha="center", va="center", fontsize=7,
-                        color="w" if v[i, j] < (vmin + vmax) / 2 * 1e3 else "k")
+                ax.text(
+                    j,
+                    i,
+                    f"{v[i, j]:.2f}",
+                    ha="center",
+                    va="center",
+                    fontsize=7,
+                    color="w" if v[i, j] < (vmin + vmax) / 2 * 1e3 else "k",
+                )
         ax.set_xticks(range(len(scales)), pct)
         ax.set_yticks(range(len(scales)), pct)
         ax.set_xlabel("change of Tt1, Tt2")
@@ -122,8 +145,13 @@ def fig_fig9(fig9: Mapping[tuple[str, tuple[float, float]], SimulationResult],
     return fig
 
 
-def fig_fig10(fig9: Mapping[tuple[str, tuple[float, float]], SimulationResult],
-              controller: str, scales: Sequence[float], *, t_max: float = 30.0) -> Any:
+def fig_fig10(
+    fig9: Mapping[tuple[str, tuple[float, float]], SimulationResult],
+    controller: str,
+    scales: Sequence[float],
+    *,
+    t_max: float = 30.0,
+) -> Any:
     """Fig. 10: Δf1, Δf2 of ``controller`` for every (Tg, Tt) change of Fig. 9."""
     import matplotlib as mpl
 
@@ -137,14 +165,22 @@ def fig_fig10(fig9: Mapping[tuple[str, tuple[float, float]], SimulationResult],
             q = r.signal_names.index(s)
             nominal = sg == 1.0 and st == 1.0
             x = (sg * st - min(scales) ** 2) / (max(scales) ** 2 - min(scales) ** 2)
-            ax.plot(r.t, r.y[:, q], color="k" if nominal else cmap(x),
-                    lw=2.0 if nominal else 0.8, alpha=1.0 if nominal else 0.8,
-                    label="nominal" if nominal else None)
+            ax.plot(
+                r.t,
+                r.y[:, q],
+                color="k" if nominal else cmap(x),
+                lw=2.0 if nominal else 0.8,
+                alpha=1.0 if nominal else 0.8,
+                label="nominal" if nominal else None,
+            )
         ax.set_ylabel(_YLABEL[s])
         ax.grid(alpha=0.3)
         ax.axhline(0, color="k", lw=0.5)
-    axes[0].set_title(f"{controller}: Tg and Tt of both areas changed by 0, ±25 %, ±50 % "
-                      "(25 combinations; colour: blue = faster, red = slower)", fontsize=9)
+    axes[0].set_title(
+        f"{controller}: Tg and Tt of both areas changed by 0, ±25 %, ±50 % "
+        "(25 combinations; colour: blue = faster, red = slower)",
+        fontsize=9,
+    )
     axes[0].legend(loc="lower right", fontsize=8)
     axes[-1].set_xlabel("time t (s)")
     axes[-1].set_xlim(0, t_max)
@@ -174,8 +210,9 @@ def fig_coefficient_diagram(polys: Mapping[str, Sequence[np.ndarray]]) -> Any:
                 if label.startswith("achieved P, paper"):
                     gs = stability_limits(g)
                     gs = np.where(gs > 0, gs, np.nan)
-                    ax_g.semilogy(np.arange(1, n), gs, ls="--", color="k", lw=0.8,
-                                  label=f"γ*_i {label}")
+                    ax_g.semilogy(
+                        np.arange(1, n), gs, ls="--", color="k", lw=0.8, label=f"γ*_i {label}"
+                    )
         for ax in (ax_a, ax_g):
             ax.set_xlim(ax.get_xlim()[::-1])
             ax.xaxis.get_major_locator().set_params(integer=True)
@@ -195,12 +232,17 @@ def fig_fuzzy_surface() -> Any:
     """The control surface of the paper's fuzzy PI-PD rule base (Table A.1)."""
     from lfckit.control import FuzzyInference, plot_surface
 
-    return plot_surface(FuzzyInference.paper(), title="Fuzzy PI-PD surface u_f(e, ė), "
-                        "Table A.1, Mamdani min/min/max/centroid")
+    return plot_surface(
+        FuzzyInference.paper(),
+        title="Fuzzy PI-PD surface u_f(e, ė), Table A.1, Mamdani min/min/max/centroid",
+    )
 
 
-def fig_literal(paper: Mapping[str, SimulationResult], literal: Mapping[str, SimulationResult],
-                long: Mapping[str, SimulationResult]) -> Any:
+def fig_literal(
+    paper: Mapping[str, SimulationResult],
+    literal: Mapping[str, SimulationResult],
+    long: Mapping[str, SimulationResult],
+) -> Any:
     """Literal reading (GRC 0.1/60 pu/s): Δf1 of Case 2 beside the paper reading, 50 s and
     the 200 s extension."""
     fig = _figure(10.0, 7.5)

@@ -23,8 +23,7 @@ __all__ = ["FuzzyOption", "fuzzy_options"]
 #: Table 5 Case 2 (fuzzy) and Table 4 Δf1/Δf2 IAE (fuzzy)
 PAPER_J = {"ISE": 23.37e-6, "ITSE": 32.06e-6, "ITAE": 12.97e-3, "IAE": 6.887e-3}
 PAPER_T4 = {"df1": 3.631e-3, "df2": 3.246e-3}
-GAINS = dict(ke=[0.7514, 0.4311], kde=[0.3033, 0.3074], kpi=[3.3655, 6.0457],
-             kpd=[2.1726, 7.9261])
+GAINS = dict(ke=[0.7514, 0.4311], kde=[0.3033, 0.3074], kpi=[3.3655, 6.0457], kpd=[2.1726, 7.9261])
 
 
 @dataclass(frozen=True)
@@ -42,14 +41,27 @@ class FuzzyOption:
 
 def fuzzy_options() -> list[FuzzyOption]:
     """Every option set, best first (smallest worst deviation); unstable sets last."""
-    grid = list(itertools.product(["min", "prod"], ["min", "prod"], ["max", "sum"],
-                                  ["centroid", "centre-average"], ["ideal", "filtered"]))
+    grid = list(
+        itertools.product(
+            ["min", "prod"],
+            ["min", "prod"],
+            ["max", "sum"],
+            ["centroid", "centre-average"],
+            ["ideal", "filtered"],
+        )
+    )
     sc = Scenario(t_end=50.0, dt=0.002, loads=[LoadStep(area=1, size=0.01, at=1.0)])
     system = paper_two_area()
-    ctrls = [FuzzyPIPDController(**GAINS, and_op=a, implication=i, aggregation=g, defuzz=d,
-                                 derivative=r) for a, i, g, d, r in grid]
-    res = simulate_members([Member(system, c, sc) for c in ctrls], windows=[(0, 50), (0, 30)],
-                           store=False, signals=["df1", "df2"])
+    ctrls = [
+        FuzzyPIPDController(**GAINS, and_op=a, implication=i, aggregation=g, defuzz=d, derivative=r)
+        for a, i, g, d, r in grid
+    ]
+    res = simulate_members(
+        [Member(system, c, sc) for c in ctrls],
+        windows=[(0, 50), (0, 30)],
+        store=False,
+        signals=["df1", "df2"],
+    )
     out = []
     for (a, i, g, d, r), rr in zip(grid, res, strict=True):
         if not rr.success:

@@ -66,8 +66,11 @@ SETTLING_BAND = 1e-5
 
 @lru_cache(maxsize=1)
 def _tables_text() -> str:
-    return resources.files("lfckit.experiments").joinpath("data/paper_tables.json").read_text(
-        encoding="utf-8")
+    return (
+        resources.files("lfckit.experiments")
+        .joinpath("data/paper_tables.json")
+        .read_text(encoding="utf-8")
+    )
 
 
 def paper_tables() -> dict[str, Any]:
@@ -241,26 +244,32 @@ class PaperCase:
 
 #: Cases 3–5: the load profiles we chose (the paper prints no numbers for them)
 ASSUMED_PROFILES: dict[int, str] = {
-    3: ("ΔPL1(t) = 0.01·sin(2π·0.1 Hz·(t − 1 s)) pu for 1 s ≤ t < 21 s (two periods, amplitude "
+    3: (
+        "ΔPL1(t) = 0.01·sin(2π·0.1 Hz·(t − 1 s)) pu for 1 s ≤ t < 21 s (two periods, amplitude "
         "equal to the 1 % step of Case 2), zero afterwards; ΔPL2 = 0; horizon 50 s. Our choice: "
         "the paper says only 'a sinusoidal load disturbance is applied to area-1' and that the "
         "controllers 'dampen oscillations to zero', i.e. the load stops; its ITAE/IAE ≈ 9.7 s "
-        "(CDM-OPT) puts the error mass in the first ~20 s."),
-    4: ("ΔPL1, ΔPL2 piecewise constant, a new value from U(−0.01, 0.01) pu every 5 s from "
+        "(CDM-OPT) puts the error mass in the first ~20 s."
+    ),
+    4: (
+        "ΔPL1, ΔPL2 piecewise constant, a new value from U(−0.01, 0.01) pu every 5 s from "
         "t = 0 (numpy default_rng seeds 4001 and 4002); horizon 50 s. Our choice: the paper "
         "says only 'uniformly distributed random load … applied to both area-1 and area-2'; "
-        "its ITAE/IAE ≈ 24.5 s (CDM-OPT) says the error is spread over a ~50 s run."),
-    5: ("ΔPL1, ΔPL2 piecewise constant, a new value from U(−0.01, 0.01) pu every 10 s from "
+        "its ITAE/IAE ≈ 24.5 s (CDM-OPT) says the error is spread over a ~50 s run."
+    ),
+    5: (
+        "ΔPL1, ΔPL2 piecewise constant, a new value from U(−0.01, 0.01) pu every 10 s from "
         "t = 0 (seeds 5001 and 5002); Tg1 = Tg2 = 0.105 s, Tt1 = 0.785 s, Tt2 = 0.6 s "
         "(as printed); horizon 100 s. Our choice of profile: the paper's ITAE/IAE ≈ 54 s "
-        "(CDM-OPT) and ≈ 61 s (PI) imply a run of about 100 s."),
+        "(CDM-OPT) and ≈ 61 s (PI) imply a run of about 100 s."
+    ),
 }
 
 
-def _case2_scenario(t_end: float = 50.0, changes: list[ParameterChange] | None = None
-                    ) -> Scenario:
-    return Scenario(t_end=t_end, dt=DT, loads=[LoadStep(area=1, size=0.01, at=STEP_TIME)],
-                    changes=changes or [])
+def _case2_scenario(t_end: float = 50.0, changes: list[ParameterChange] | None = None) -> Scenario:
+    return Scenario(
+        t_end=t_end, dt=DT, loads=[LoadStep(area=1, size=0.01, at=STEP_TIME)], changes=changes or []
+    )
 
 
 CASE5_CHANGES = (("Tg", 1, 0.105), ("Tg", 2, 0.105), ("Tt", 1, 0.785), ("Tt", 2, 0.6))
@@ -277,28 +286,73 @@ def paper_cases() -> dict[int, PaperCase]:
         Case 6: the Case 2 scenario (its parameter variations are :func:`table6_rows` and
         :data:`FIG9_SCALES`).
     """
-    c3 = Scenario(t_end=50.0, dt=DT, loads=[
-        LoadSine(area=1, amplitude=0.01, frequency=0.1, at=STEP_TIME, until=21.0)])
-    c4 = Scenario(t_end=50.0, dt=DT, loads=[
-        LoadRandom(area=1, low=-0.01, high=0.01, hold=5.0, seed=4001, at=0.0),
-        LoadRandom(area=2, low=-0.01, high=0.01, hold=5.0, seed=4002, at=0.0)])
-    c5 = Scenario(t_end=100.0, dt=DT, loads=[
-        LoadRandom(area=1, low=-0.01, high=0.01, hold=10.0, seed=5001, at=0.0),
-        LoadRandom(area=2, low=-0.01, high=0.01, hold=10.0, seed=5002, at=0.0)],
-        changes=[ParameterChange(param=p, area=a, set=v) for p, a, v in CASE5_CHANGES])
+    c3 = Scenario(
+        t_end=50.0,
+        dt=DT,
+        loads=[LoadSine(area=1, amplitude=0.01, frequency=0.1, at=STEP_TIME, until=21.0)],
+    )
+    c4 = Scenario(
+        t_end=50.0,
+        dt=DT,
+        loads=[
+            LoadRandom(area=1, low=-0.01, high=0.01, hold=5.0, seed=4001, at=0.0),
+            LoadRandom(area=2, low=-0.01, high=0.01, hold=5.0, seed=4002, at=0.0),
+        ],
+    )
+    c5 = Scenario(
+        t_end=100.0,
+        dt=DT,
+        loads=[
+            LoadRandom(area=1, low=-0.01, high=0.01, hold=10.0, seed=5001, at=0.0),
+            LoadRandom(area=2, low=-0.01, high=0.01, hold=10.0, seed=5002, at=0.0),
+        ],
+        changes=[ParameterChange(param=p, area=a, set=v) for p, a, v in CASE5_CHANGES],
+    )
     return {
-        2: PaperCase(2, "Step load demand change in area 1", _case2_scenario(),
-                     ((0.0, 30.0), (0.0, 50.0)), 1,
-                     profile="ΔPL1 = 0.01 pu step at t = 1 s (as printed: 1 % step in area 1)"),
-        3: PaperCase(3, "Sinusoidal load change", c3, ((0.0, 50.0),), 0,
-                     profile=ASSUMED_PROFILES[3], assumed=True),
-        4: PaperCase(4, "Uniformly distributed random load", c4, ((0.0, 50.0),), 0,
-                     profile=ASSUMED_PROFILES[4], assumed=True),
-        5: PaperCase(5, "Random loads with changed system parameters", c5, ((0.0, 100.0),), 0,
-                     profile=ASSUMED_PROFILES[5], assumed=True),
-        6: PaperCase(6, "Sensitivity analysis", _case2_scenario(), ((0.0, 30.0), (0.0, 50.0)), 1,
-                     profile="Case 2 step with Tg, Tt of one area changed by ±25 %, ±50 % "
-                             "(Table 6), or of both areas together (Figs. 9, 10)"),
+        2: PaperCase(
+            2,
+            "Step load demand change in area 1",
+            _case2_scenario(),
+            ((0.0, 30.0), (0.0, 50.0)),
+            1,
+            profile="ΔPL1 = 0.01 pu step at t = 1 s (as printed: 1 % step in area 1)",
+        ),
+        3: PaperCase(
+            3,
+            "Sinusoidal load change",
+            c3,
+            ((0.0, 50.0),),
+            0,
+            profile=ASSUMED_PROFILES[3],
+            assumed=True,
+        ),
+        4: PaperCase(
+            4,
+            "Uniformly distributed random load",
+            c4,
+            ((0.0, 50.0),),
+            0,
+            profile=ASSUMED_PROFILES[4],
+            assumed=True,
+        ),
+        5: PaperCase(
+            5,
+            "Random loads with changed system parameters",
+            c5,
+            ((0.0, 100.0),),
+            0,
+            profile=ASSUMED_PROFILES[5],
+            assumed=True,
+        ),
+        6: PaperCase(
+            6,
+            "Sensitivity analysis",
+            _case2_scenario(),
+            ((0.0, 30.0), (0.0, 50.0)),
+            1,
+            profile="Case 2 step with Tg, Tt of one area changed by ±25 %, ±50 % "
+            "(Table 6), or of both areas together (Figs. 9, 10)",
+        ),
     }
 
 

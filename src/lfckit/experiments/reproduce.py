@@ -84,8 +84,11 @@ def check_writable(out: str | os.PathLike[str], *, resume: bool = False) -> Path
     """
     path = check_writable_dir(out)
     if not resume and ((path / "COMPLETE").exists() or (path / "INCOMPLETE").exists()):
-        raise ConfigError(f"{path} already holds a reproduction; use another --out, delete it, "
-                          "or pass --resume to reuse its finished Case 1 runs", field="--out")
+        raise ConfigError(
+            f"{path} already holds a reproduction; use another --out, delete it, "
+            "or pass --resume to reuse its finished Case 1 runs",
+            field="--out",
+        )
     return path
 
 
@@ -110,9 +113,14 @@ class _Progress:
                 TimeElapsedColumn,
             )
 
-            self._p = Progress(TextColumn("{task.description}"), BarColumn(),
-                               MofNCompleteColumn(), TimeElapsedColumn(),
-                               console=Console(stderr=True), transient=False)
+            self._p = Progress(
+                TextColumn("{task.description}"),
+                BarColumn(),
+                MofNCompleteColumn(),
+                TimeElapsedColumn(),
+                console=Console(stderr=True),
+                transient=False,
+            )
 
     def __enter__(self) -> _Progress:
         if self._p is not None:
@@ -197,18 +205,32 @@ def reproduce(
         rep.load_average = os.getloadavg()
     with contextlib.suppress(FileNotFoundError):
         (path / "COMPLETE").unlink()
-    atomic_write_json(path / "INCOMPLETE", {
-        "state": "running", "started": _now(), "cases": list(cases), "quick": quick,
-        "pid": os.getpid(), "host": socket.gethostname()})
+    atomic_write_json(
+        path / "INCOMPLETE",
+        {
+            "state": "running",
+            "started": _now(),
+            "cases": list(cases),
+            "quick": quick,
+            "pid": os.getpid(),
+            "host": socket.gethostname(),
+        },
+    )
     try:
         with _Progress(progress) as prog:
             _run_all(rep, prog, workers=workers, scheduler=scheduler, resume=resume, hook=hook)
     except BaseException as exc:
         with contextlib.suppress(Exception):
-            atomic_write_json(path / "INCOMPLETE", {
-                "state": "failed" if not isinstance(exc, KeyboardInterrupt) else "interrupted",
-                "error": "".join(traceback.format_exception_only(type(exc), exc)).strip(),
-                "finished": _now(), "cases": list(cases), "quick": quick})
+            atomic_write_json(
+                path / "INCOMPLETE",
+                {
+                    "state": "failed" if not isinstance(exc, KeyboardInterrupt) else "interrupted",
+                    "error": "".join(traceback.format_exception_only(type(exc), exc)).strip(),
+                    "finished": _now(),
+                    "cases": list(cases),
+                    "quick": quick,
+                },
+            )
         raise
     rep.timings["total"] = time.perf_counter() - t_start
     summary = _summary(rep)
@@ -223,8 +245,15 @@ def _stage(hook: Callable[[str], None] | None, name: str) -> None:
         hook(name)
 
 
-def _run_all(rep: Reproduction, prog: _Progress, *, workers: int | None,
-             scheduler: str | None, resume: bool, hook: Callable[[str], None] | None) -> None:
+def _run_all(
+    rep: Reproduction,
+    prog: _Progress,
+    *,
+    workers: int | None,
+    scheduler: str | None,
+    resume: bool,
+    hook: Callable[[str], None] | None,
+) -> None:
     from lfckit.experiments import figures as F
     from lfckit.experiments import report as R
 
@@ -232,9 +261,13 @@ def _run_all(rep: Reproduction, prog: _Progress, *, workers: int | None,
     pcases = P.paper_cases()
     ctrls = P.paper_controllers()
     sim_cases = [c for c in (2, 3, 4, 5) if c in cases]
-    stages = (["case1-tuned"] if 1 in cases else []) + [f"case{c}" for c in sim_cases] + (
-        ["case6"] if 6 in cases else []) + (["literal"] if sim_cases else []) + [
-        "tables", "figures", "report"]
+    stages = (
+        (["case1-tuned"] if 1 in cases else [])
+        + [f"case{c}" for c in sim_cases]
+        + (["case6"] if 6 in cases else [])
+        + (["literal"] if sim_cases else [])
+        + ["tables", "figures", "report"]
+    )
     prog.add("main", "Cases 2–6, tables, figures, report", len(stages))
 
     # Case 1 in the background: its runs go to worker processes
@@ -246,8 +279,11 @@ def _run_all(rep: Reproduction, prog: _Progress, *, workers: int | None,
         from lfckit.optim.executors import make_executor
 
         specs = case1_specs(quick=rep.quick)
-        prog.add("case1", "Case 1 tuning runs (GA, PSO, WCA, PID, Fuzzy)",
-                 sum(s.n_tasks() for s in specs.values()))
+        prog.add(
+            "case1",
+            "Case 1 tuning runs (GA, PSO, WCA, PID, Fuzzy)",
+            sum(s.n_tasks() for s in specs.values()),
+        )
         done: dict[str, int] = {}
         bests: dict[str, str] = {}
 
@@ -259,16 +295,22 @@ def _run_all(rep: Reproduction, prog: _Progress, *, workers: int | None,
             prog.set("case1", sum(done.values()), f"Case 1 best J: {best}")
 
         executor = make_executor(workers, scheduler)
-        rep.executor = (f"dask scheduler {scheduler}" if scheduler else
-                        f"{type(executor).__name__} ({getattr(executor, 'n_workers', '?')} "
-                        "workers)")
+        rep.executor = (
+            f"dask scheduler {scheduler}"
+            if scheduler
+            else f"{type(executor).__name__} ({getattr(executor, 'n_workers', '?')} workers)"
+        )
 
         def case1_job() -> None:
             t0 = time.perf_counter()
             try:
-                case1_box["result"] = run_case1(rep.out / "case1", quick=rep.quick,
-                                                executor=executor, resume=resume,
-                                                progress=on_run)
+                case1_box["result"] = run_case1(
+                    rep.out / "case1",
+                    quick=rep.quick,
+                    executor=executor,
+                    resume=resume,
+                    progress=on_run,
+                )
             except BaseException as exc:
                 case1_box["error"] = exc
             finally:
@@ -286,20 +328,23 @@ def _run_all(rep: Reproduction, prog: _Progress, *, workers: int | None,
         if 6 in cases:
             _stage(hook, "case6")
             with _timed(rep, "case6"):
-                rep.sens = run_sensitivity(pcases[6], P.paper_system(),
-                                           {k: ctrls[k] for k in ("CDM-OPT", "PID", "Fuzzy")})
+                rep.sens = run_sensitivity(
+                    pcases[6], P.paper_system(), {k: ctrls[k] for k in ("CDM-OPT", "PID", "Fuzzy")}
+                )
             prog.advance("main", "Case 6 simulated (Table 6, Fig. 9)")
         if sim_cases:
             _stage(hook, "literal")
             with _timed(rep, "literal"):
                 for c in sim_cases:
-                    rep.literal[c] = run_case(pcases[c], P.literal_system(), ctrls,
-                                              reading="literal", store=c == 2)
+                    rep.literal[c] = run_case(
+                        pcases[c], P.literal_system(), ctrls, reading="literal", store=c == 2
+                    )
                 if 2 in sim_cases:
                     sc = pcases[2].scenario.model_copy(update={"t_end": LITERAL_LONG})
                     long_case = P.PaperCase(2, "literal 200 s", sc, ((0.0, LITERAL_LONG),), 0)
-                    rep.literal_long = run_case(long_case, P.literal_system(), ctrls,
-                                                reading="literal")
+                    rep.literal_long = run_case(
+                        long_case, P.literal_system(), ctrls, reading="literal"
+                    )
             prog.advance("main", "literal reading simulated")
     except BaseException:
         if thread is not None:  # stop the Case 1 workers at once, then let the thread end
@@ -328,8 +373,7 @@ def _run_all(rep: Reproduction, prog: _Progress, *, workers: int | None,
             tctrls = {k: v["controller"] for k, v in rep.tuned_info.items()}
             if tctrls:
                 for c in sim_cases:
-                    rep.tuned[c] = run_case(pcases[c], P.paper_system(), tctrls,
-                                            reading="tuned")
+                    rep.tuned[c] = run_case(pcases[c], P.paper_system(), tctrls, reading="tuned")
                 if 6 in cases:
                     rep.sens_tuned = run_sensitivity(pcases[6], P.paper_system(), tctrls)
         prog.advance("main", "lfckit-tuned controllers simulated on Cases 2–6")
@@ -348,8 +392,7 @@ def _run_all(rep: Reproduction, prog: _Progress, *, workers: int | None,
     prog.advance("main", "report written")
 
 
-def _tuned_results(rep: Reproduction, c: int, *, sane: bool = False
-                   ) -> dict[str, Any] | None:
+def _tuned_results(rep: Reproduction, c: int, *, sane: bool = False) -> dict[str, Any] | None:
     """Case ``c`` results of the tuned controllers; ``sane``: only those whose tuning J is at
     most 3 × the J of the paper's CDM-OPT on the tuning problem (a --quick run can end on a
     poor candidate that would swamp a figure)."""
@@ -380,8 +423,9 @@ def _tables(rep: Reproduction) -> None:
         tuned = {c: r.results for c, r in rep.tuned.items()}
         rep.cells["5"] = T.table5_cells(res, win, tuned)
     if rep.sens is not None:
-        rep.cells["6"] = T.table6_cells(rep.sens.table6,
-                                        rep.sens_tuned.table6 if rep.sens_tuned else None)
+        rep.cells["6"] = T.table6_cells(
+            rep.sens.table6, rep.sens_tuned.table6 if rep.sens_tuned else None
+        )
     for k, cells in rep.cells.items():
         atomic_write_text(out / f"table{k}.csv", T.cells_to_csv(cells))
         atomic_write_text(out / f"table{k}.md", _table_md(k, cells) + "\n")
@@ -433,9 +477,12 @@ def literal_rows(rep: Reproduction) -> list[dict[str, Any]]:
             gdb = sum(v for k, v in act.items() if k.startswith("gdb"))
             pact = rp.channel_activity()
             row = {
-                "case": c, "controller": name,
-                "J_IAE_paper": rp.J(w)["IAE"], "J_IAE_literal": r.J(w)["IAE"],
-                "J_ISE_paper": rp.J(w)["ISE"], "J_ISE_literal": r.J(w)["ISE"],
+                "case": c,
+                "controller": name,
+                "J_IAE_paper": rp.J(w)["IAE"],
+                "J_IAE_literal": r.J(w)["IAE"],
+                "J_ISE_paper": rp.J(w)["ISE"],
+                "J_ISE_literal": r.J(w)["ISE"],
                 "grc_s_paper": sum(v for k, v in pact.items() if k.startswith("grc")),
                 "grc_s_literal": grc,
                 "gdb_s_paper": sum(v for k, v in pact.items() if k.startswith("gdb")),
@@ -445,17 +492,26 @@ def literal_rows(rep: Reproduction) -> list[dict[str, Any]]:
             if r.y is not None:
                 q = r.signal_names.index("df1")
                 osc = oscillation_metrics(r.t, r.y[:, q], t_from=P.STEP_TIME)
-                row.update(amp_df1_last20s=osc.amplitude, period_df1_s=osc.period,
-                           freq_df1_hz=osc.frequency, growing=osc.growing,
-                           crossings=osc.crossings)
+                row.update(
+                    amp_df1_last20s=osc.amplitude,
+                    period_df1_s=osc.period,
+                    freq_df1_hz=osc.frequency,
+                    growing=osc.growing,
+                    crossings=osc.crossings,
+                )
             if c == 2 and rep.literal_long is not None:
                 rl = rep.literal_long.results[name]
                 q = rl.signal_names.index("df1")
                 osc = oscillation_metrics(rl.t, rl.y[:, q], t_from=P.STEP_TIME, tail=50.0)
-                row.update(amp_df1_200s=osc.amplitude, peak_df1_200s=osc.peak,
-                           period_df1_200s=osc.period, freq_df1_200s=osc.frequency,
-                           growing_200s=osc.growing, crossings_200s=osc.crossings,
-                           half_periods_200s=";".join(f"{h:.2f}" for h in osc.half_periods))
+                row.update(
+                    amp_df1_200s=osc.amplitude,
+                    peak_df1_200s=osc.peak,
+                    period_df1_200s=osc.period,
+                    freq_df1_200s=osc.frequency,
+                    growing_200s=osc.growing,
+                    crossings_200s=osc.crossings,
+                    half_periods_200s=";".join(f"{h:.2f}" for h in osc.half_periods),
+                )
             rows.append(row)
     return rows
 
@@ -489,18 +545,25 @@ def cdm_polynomials(rep: Reproduction) -> dict[str, list[Any]]:
     plants = []
     for a in sysm.areas:
         sum_t = sum(t.T for t in sysm.tie_lines)
-        plants.append(area_plant_polynomials(D=a.D, M=a.M, R=a.R, B=a.D + 1 / a.R, Tg=a.Tg,
-                                             Tt=a.Tt, sum_T=sum_t))
+        plants.append(
+            area_plant_polynomials(
+                D=a.D, M=a.M, R=a.R, B=a.D + 1 / a.R, Tg=a.Tg, Tt=a.Tt, sum_T=sum_t
+            )
+        )
     printed = paper_printed_polynomials()["areas"]
     ctrl = P.paper_controllers()["CDM-OPT"]
-    achieved = [np.polyadd(np.polymul(ctrl.ac[i], pl.den), np.polymul(ctrl.bc[i], pl.num))
-                for i, pl in enumerate(plants)]
+    achieved = [
+        np.polyadd(np.polymul(ctrl.ac[i], pl.den), np.polymul(ctrl.bc[i], pl.num))
+        for i, pl in enumerate(plants)
+    ]
     t2 = P.paper_tables()["tables"]["2"]["rows"]
     tau = float(t2["CDM-OPT.area1"]["tau"])
     gamma = [25.33, 0.01, 17.62, 9.88, 29.98]
     kb0 = [float(t2["CDM-OPT.area1"]["KB0"]), float(t2["CDM-OPT.area2"]["KB0"])]
-    targets = [paper_cdm_opt_design(pl.num, pl.den, tau, gamma, kb0[i]).target
-               for i, pl in enumerate(plants)]
+    targets = [
+        paper_cdm_opt_design(pl.num, pl.den, tau, gamma, kb0[i]).target
+        for i, pl in enumerate(plants)
+    ]
     out: dict[str, list[Any]] = {
         "paper P_target (printed)": [np.array(p["P_target"]) for p in printed],
         "P_target eq. (13) of the printed τ, γ, K_B0": targets,
@@ -511,7 +574,8 @@ def cdm_polynomials(rep: Reproduction) -> dict[str, list[Any]]:
         tc = info["controller"]
         out["achieved P, lfckit-tuned CDM-OPT"] = [
             np.polyadd(np.polymul(tc.ac[i], pl.den), np.polymul(tc.bc[i], pl.num))
-            for i, pl in enumerate(plants)]
+            for i, pl in enumerate(plants)
+        ]
     return out
 
 
@@ -526,45 +590,68 @@ def _figures(rep: Reproduction, F: Any) -> None:
     if rep.case1 is not None and "cdm-opt" in rep.case1.studies:
         from lfckit.optim.study import plot_convergence
 
-        save("fig4_convergence.png", plot_convergence(rep.case1.studies["cdm-opt"]),
-             "Fig. 4 — Case 1 convergence of GA, PSO and WCA (every run thin, best bold) and "
-             "the three best together; J = ΣIAE(Δf) of the tuning problem.")
+        save(
+            "fig4_convergence.png",
+            plot_convergence(rep.case1.studies["cdm-opt"]),
+            "Fig. 4 — Case 1 convergence of GA, PSO and WCA (every run thin, best bold) and "
+            "the three best together; J = ΣIAE(Δf) of the tuning problem.",
+        )
     numbers = {2: 5, 3: 6, 4: 7, 5: 8}
     pcases = P.paper_cases()
     for c, cr in rep.paper.items():
-        save(f"fig{numbers[c]}_case{c}.png",
-             F.fig_case(cr.results, cr.case.scenario, title=f"Case {c}: {cr.case.title}",
-                        tuned=_tuned_results(rep, c, sane=True),
-                        t_max=30.0 if c == 2 else None),
-             f"Fig. {numbers[c]} — Case {c} ({pcases[c].title}): load profile, Δf1, Δf2, "
-             "ΔPtie for the five paper controllers (solid) and lfckit-tuned ones (dashed).")
+        save(
+            f"fig{numbers[c]}_case{c}.png",
+            F.fig_case(
+                cr.results,
+                cr.case.scenario,
+                title=f"Case {c}: {cr.case.title}",
+                tuned=_tuned_results(rep, c, sane=True),
+                t_max=30.0 if c == 2 else None,
+            ),
+            f"Fig. {numbers[c]} — Case {c} ({pcases[c].title}): load profile, Δf1, Δf2, "
+            "ΔPtie for the five paper controllers (solid) and lfckit-tuned ones (dashed).",
+        )
     if rep.sens is not None:
         ctrls = ["CDM-OPT", "PID", "Fuzzy"]
         fig9 = dict(rep.sens.fig9)
         if rep.sens_tuned is not None:
             for (name, key), r in rep.sens_tuned.fig9.items():
                 fig9[(f"{name} (lfckit)", key)] = r
-            ctrls += [f"{n} (lfckit)" for n in rep.tuned_info
-                      if n == "CDM-OPT" and n in _sane_tuned(rep)]
-        save("fig9_sensitivity.png", F.fig_fig9(fig9, ctrls, P.FIG9_SCALES),
-             "Fig. 9 — J = IAE(Δf1) + IAE(Δf2) over 0–50 s (×10⁻³ Hz·s) for the Case 2 step "
-             "with Tg and Tt of both areas changed together by 0, ±25 %, ±50 % (all 25 "
-             "combinations).")
-        save("fig10_robustness.png", F.fig_fig10(rep.sens.fig9, "CDM-OPT", P.FIG9_SCALES),
-             "Fig. 10 — paper's CDM-OPT: Δf1 (a) and Δf2 (b) under the 25 combined Tg, Tt "
-             "changes of Fig. 9.")
-    save("fig_cdm_coefficient_diagram.png", F.fig_coefficient_diagram(cdm_polynomials(rep)),
-         "Coefficient diagrams: the printed P_target, the eq. (13) target of the printed "
-         "(τ, γ, K_B0), and the achieved P = Ac·D + Bc·N of the paper's CDM-OPT and of "
-         "lfckit's tuned CDM-OPT; γ*_i dashed for the paper's achieved P.")
-    save("fig_fuzzy_surface.png", F.fig_fuzzy_surface(),
-         "Control surface of the fuzzy PI-PD (Table A.1 rule base, 7 triangular MFs).")
+            ctrls += [
+                f"{n} (lfckit)" for n in rep.tuned_info if n == "CDM-OPT" and n in _sane_tuned(rep)
+            ]
+        save(
+            "fig9_sensitivity.png",
+            F.fig_fig9(fig9, ctrls, P.FIG9_SCALES),
+            "Fig. 9 — J = IAE(Δf1) + IAE(Δf2) over 0–50 s (×10⁻³ Hz·s) for the Case 2 step "
+            "with Tg and Tt of both areas changed together by 0, ±25 %, ±50 % (all 25 "
+            "combinations).",
+        )
+        save(
+            "fig10_robustness.png",
+            F.fig_fig10(rep.sens.fig9, "CDM-OPT", P.FIG9_SCALES),
+            "Fig. 10 — paper's CDM-OPT: Δf1 (a) and Δf2 (b) under the 25 combined Tg, Tt "
+            "changes of Fig. 9.",
+        )
+    save(
+        "fig_cdm_coefficient_diagram.png",
+        F.fig_coefficient_diagram(cdm_polynomials(rep)),
+        "Coefficient diagrams: the printed P_target, the eq. (13) target of the printed "
+        "(τ, γ, K_B0), and the achieved P = Ac·D + Bc·N of the paper's CDM-OPT and of "
+        "lfckit's tuned CDM-OPT; γ*_i dashed for the paper's achieved P.",
+    )
+    save(
+        "fig_fuzzy_surface.png",
+        F.fig_fuzzy_surface(),
+        "Control surface of the fuzzy PI-PD (Table A.1 rule base, 7 triangular MFs).",
+    )
     if rep.literal_long is not None and 2 in rep.literal:
-        save("fig_literal_case2.png",
-             F.fig_literal(rep.paper[2].results, rep.literal[2].results,
-                           rep.literal_long.results),
-             "Literal reading (GRC 10 %/min = 0.1/60 pu/s): Case 2 Δf1 of the paper reading "
-             "(a), the literal one (b) and the literal run extended to 200 s (c).")
+        save(
+            "fig_literal_case2.png",
+            F.fig_literal(rep.paper[2].results, rep.literal[2].results, rep.literal_long.results),
+            "Literal reading (GRC 10 %/min = 0.1/60 pu/s): Case 2 Δf1 of the paper reading "
+            "(a), the literal one (b) and the literal run extended to 200 s (c).",
+        )
     rep.figures = figs
 
 
@@ -580,16 +667,29 @@ def _summary(rep: Reproduction) -> dict[str, Any]:
 
     tables = {k: T.summarize(v) for k, v in rep.cells.items()}
     if "5" in rep.cells:
-        tables["5 (Case 2)"] = T.summarize([c for c in rep.cells["5"]
-                                            if c.row.startswith("case2")])
-    return clean({
-        "state": "complete", "finished": _now(), "cases": list(rep.cases), "quick": rep.quick,
-        "timings_s": rep.timings, "executor": rep.executor,
-        "load_average_at_start": list(rep.load_average) if rep.load_average else None,
-        "tables": tables, "figures": sorted(rep.figures),
-        "case1": None if rep.case1 is None else {
-            "table3": rep.case1.table3(), "paper_optimum_J": rep.case1.paper_optimum_J,
-            "tuned": {k: {"J": v["J"], "run": v["run"], "x": v["x"]}
-                      for k, v in rep.tuned_info.items()}},
-        "notes": rep.notes, "python": sys.version.split()[0],
-    })
+        tables["5 (Case 2)"] = T.summarize([c for c in rep.cells["5"] if c.row.startswith("case2")])
+    return clean(
+        {
+            "state": "complete",
+            "finished": _now(),
+            "cases": list(rep.cases),
+            "quick": rep.quick,
+            "timings_s": rep.timings,
+            "executor": rep.executor,
+            "load_average_at_start": list(rep.load_average) if rep.load_average else None,
+            "tables": tables,
+            "figures": sorted(rep.figures),
+            "case1": None
+            if rep.case1 is None
+            else {
+                "table3": rep.case1.table3(),
+                "paper_optimum_J": rep.case1.paper_optimum_J,
+                "tuned": {
+                    k: {"J": v["J"], "run": v["run"], "x": v["x"]}
+                    for k, v in rep.tuned_info.items()
+                },
+            },
+            "notes": rep.notes,
+            "python": sys.version.split()[0],
+        }
+    )

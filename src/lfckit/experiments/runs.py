@@ -56,8 +56,9 @@ def run_grid(
     """
     keys = [(c, s) for c in controllers for s in scenarios]
     members = [Member(system, controllers[c], scenarios[s], None, f"{c} | {s}") for c, s in keys]
-    res = simulate_members(members, windows=list(windows), settling_band=settling_band,
-                           store=store, signals=signals)
+    res = simulate_members(
+        members, windows=list(windows), settling_band=settling_band, store=store, signals=signals
+    )
     return dict(zip(keys, res, strict=True))
 
 
@@ -79,11 +80,23 @@ class CaseRuns:
     results: dict[str, SimulationResult]
 
 
-def run_case(case: PaperCase, system: System, controllers: Mapping[str, Any], *,
-             reading: str = "paper", store: bool = True) -> CaseRuns:
+def run_case(
+    case: PaperCase,
+    system: System,
+    controllers: Mapping[str, Any],
+    *,
+    reading: str = "paper",
+    store: bool = True,
+) -> CaseRuns:
     """Simulate all ``controllers`` on one case (one batch)."""
-    grid = run_grid(system, controllers, {"case": case.scenario}, windows=case.windows,
-                    settling_band=case.settling_band, store=store)
+    grid = run_grid(
+        system,
+        controllers,
+        {"case": case.scenario},
+        windows=case.windows,
+        settling_band=case.settling_band,
+        store=store,
+    )
     return CaseRuns(case, reading, {c: r for (c, _), r in grid.items()})
 
 
@@ -105,13 +118,28 @@ class SensitivityRuns:
     meta: dict[str, Any] = field(default_factory=dict)
 
 
-def run_sensitivity(case: PaperCase, system: System, controllers: Mapping[str, Any]
-                    ) -> SensitivityRuns:
+def run_sensitivity(
+    case: PaperCase, system: System, controllers: Mapping[str, Any]
+) -> SensitivityRuns:
     """Simulate Table 6 (17 rows) and Fig. 9 (5 × 5 grid) for ``controllers``."""
-    t6 = run_grid(system, controllers, table6_rows(), windows=case.windows,
-                  settling_band=case.settling_band, store=False, signals=["df1", "df2"])
-    f9 = run_grid(system, controllers, fig9_scenarios(), windows=case.windows,
-                  settling_band=case.settling_band, store=True, signals=["df1", "df2"])
+    t6 = run_grid(
+        system,
+        controllers,
+        table6_rows(),
+        windows=case.windows,
+        settling_band=case.settling_band,
+        store=False,
+        signals=["df1", "df2"],
+    )
+    f9 = run_grid(
+        system,
+        controllers,
+        fig9_scenarios(),
+        windows=case.windows,
+        settling_band=case.settling_band,
+        store=True,
+        signals=["df1", "df2"],
+    )
     return SensitivityRuns(t6, f9)
 
 
@@ -149,12 +177,15 @@ class Oscillation:
     tail: float
 
     def to_dict(self) -> dict[str, Any]:
-        return {k: (None if isinstance(v, float) and not math.isfinite(v) else v)
-                for k, v in self.__dict__.items()}
+        return {
+            k: (None if isinstance(v, float) and not math.isfinite(v) else v)
+            for k, v in self.__dict__.items()
+        }
 
 
-def oscillation_metrics(t: np.ndarray, y: np.ndarray, *, t_from: float = 1.0,
-                        tail: float = 20.0) -> Oscillation:
+def oscillation_metrics(
+    t: np.ndarray, y: np.ndarray, *, t_from: float = 1.0, tail: float = 20.0
+) -> Oscillation:
     """Amplitude, period and growth of the oscillation of ``y`` (see :class:`Oscillation`)."""
     t = np.asarray(t, dtype=float)
     y = np.asarray(y, dtype=float)
@@ -171,8 +202,19 @@ def oscillation_metrics(t: np.ndarray, y: np.ndarray, *, t_from: float = 1.0,
     up = tc[ya[idx + 1] > ya[idx]]
     period = float(up[-1] - up[-2]) if up.size >= 2 else math.nan
     halves = tuple(float(v) for v in np.diff(tc))
-    swings = [float(np.abs(ya[(ta >= a) & (ta < b)]).max())
-              for a, b in itertools.pairwise(tc) if np.any((ta >= a) & (ta < b))]
+    swings = [
+        float(np.abs(ya[(ta >= a) & (ta < b)]).max())
+        for a, b in itertools.pairwise(tc)
+        if np.any((ta >= a) & (ta < b))
+    ]
     growing = len(swings) >= 2 and swings[-1] > 1.05 * swings[-2]
-    return Oscillation(amp, peak, period, 1 / period if period > 0 else math.nan, halves,
-                       int(tc.size), bool(growing), float(tail))
+    return Oscillation(
+        amp,
+        peak,
+        period,
+        1 / period if period > 0 else math.nan,
+        halves,
+        int(tc.size),
+        bool(growing),
+        float(tail),
+    )

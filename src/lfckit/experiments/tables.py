@@ -89,8 +89,19 @@ def _compare(paper: float | None, ours: float | None, tol: float) -> tuple[float
     return r, "ok" if abs(r - 1) <= tol else "dev"
 
 
-def _make(table: str, row: str, col: str, printed: str, scale: float, ours: float | None,
-          tuned: float | None, *, judge: bool, tol: float, note: str = "") -> Cell:
+def _make(
+    table: str,
+    row: str,
+    col: str,
+    printed: str,
+    scale: float,
+    ours: float | None,
+    tuned: float | None,
+    *,
+    judge: bool,
+    tol: float,
+    note: str = "",
+) -> Cell:
     v = parse_cell(printed)
     paper = v * scale if v is not None and math.isfinite(v) else v
     ratio, status = _compare(paper, ours, tol)
@@ -105,14 +116,23 @@ def _make(table: str, row: str, col: str, printed: str, scale: float, ours: floa
         ri = None
         if iv is not None and ours is not None and math.isfinite(iv) and iv != 0:
             ri = ours / (iv * scale)
-        cell = replace(cell, status="misprint", intended=mp["likely"], ratio_intended=ri,
-                       note=mp.get("evidence", ""))
+        cell = replace(
+            cell,
+            status="misprint",
+            intended=mp["likely"],
+            ratio_intended=ri,
+            note=mp.get("evidence", ""),
+        )
     return cell
 
 
-def table4_cells(results: Mapping[str, SimulationResult],
-                 tuned: Mapping[str, SimulationResult] | None = None, *,
-                 tol: float = TOLERANCE, window: int = 0) -> list[Cell]:
+def table4_cells(
+    results: Mapping[str, SimulationResult],
+    tuned: Mapping[str, SimulationResult] | None = None,
+    *,
+    tol: float = TOLERANCE,
+    window: int = 0,
+) -> list[Cell]:
     """Table 4 (Case 2, 0–30 s): ts, US (positive peak), OS (negative peak), IAE per signal.
 
     ``results`` maps our controller names (``CDM-OPT, PID, Fuzzy, CDM, I``) to Case 2 results
@@ -130,15 +150,20 @@ def table4_cells(results: Mapping[str, SimulationResult],
             ours = ind[_METRIC[met]] if ind else None
             tr = tuned.get(name) if tuned else None
             tv = tr.indices(_SIGNAL[sig], window)[_METRIC[met]] if tr is not None else None
-            out.append(_make("4", row, col, printed, t["scale"][met], ours, tv, judge=True,
-                             tol=tol))
+            out.append(
+                _make("4", row, col, printed, t["scale"][met], ours, tv, judge=True, tol=tol)
+            )
     return misprint_candidates(out)
 
 
-def table5_cells(results: Mapping[int, Mapping[str, SimulationResult]],
-                 windows: Mapping[int, int],
-                 tuned: Mapping[int, Mapping[str, SimulationResult]] | None = None, *,
-                 tol: float = TOLERANCE, judged_cases: Sequence[int] = (2,)) -> list[Cell]:
+def table5_cells(
+    results: Mapping[int, Mapping[str, SimulationResult]],
+    windows: Mapping[int, int],
+    tuned: Mapping[int, Mapping[str, SimulationResult]] | None = None,
+    *,
+    tol: float = TOLERANCE,
+    judged_cases: Sequence[int] = (2,),
+) -> list[Cell]:
     """Table 5: J (ISE, ITSE, ITAE, IAE summed over Δf1, Δf2) per case and controller.
 
     Only ``judged_cases`` get a status (Cases 3–5 use load profiles of our choice: reported,
@@ -156,14 +181,19 @@ def table5_cells(results: Mapping[int, Mapping[str, SimulationResult]],
             ours = r.J(windows[k])[index] if r is not None else None
             tr = (tuned or {}).get(k, {}).get(name)
             tv = tr.J(windows[k])[index] if tr is not None else None
-            out.append(_make("5", row, col, printed, 1.0, ours, tv, judge=k in judged_cases,
-                             tol=tol))
+            out.append(
+                _make("5", row, col, printed, 1.0, ours, tv, judge=k in judged_cases, tol=tol)
+            )
     return misprint_candidates(out)
 
 
-def table6_cells(results: Mapping[tuple[str, str], SimulationResult],
-                 tuned: Mapping[tuple[str, str], SimulationResult] | None = None, *,
-                 tol: float = TOLERANCE, window: int = 1) -> list[Cell]:
+def table6_cells(
+    results: Mapping[tuple[str, str], SimulationResult],
+    tuned: Mapping[tuple[str, str], SimulationResult] | None = None,
+    *,
+    tol: float = TOLERANCE,
+    window: int = 1,
+) -> list[Cell]:
     """Table 6: J over 0–50 s for each Tg/Tt variation (``results[(controller, row)]``)."""
     t = paper_tables()["tables"]["6"]
     out = []
@@ -174,8 +204,9 @@ def table6_cells(results: Mapping[tuple[str, str], SimulationResult],
             ours = r.J(window)[index] if r is not None else None
             tr = (tuned or {}).get((name, row))
             tv = tr.J(window)[index] if tr is not None else None
-            out.append(_make("6", row, col, printed, t["scale"][index], ours, tv, judge=True,
-                             tol=tol))
+            out.append(
+                _make("6", row, col, printed, t["scale"][index], ours, tv, judge=True, tol=tol)
+            )
     return misprint_candidates(out)
 
 
@@ -215,7 +246,7 @@ def misprint_candidates(cells: list[Cell], *, tol: float = 0.03) -> list[Cell]:
         agree = sum(x.status == "ok" for x in row)
         r = c.ratio
         k = round(math.log10(abs(r)))
-        pow10 = k != 0 and abs(abs(r) / 10.0 ** k - 1) <= tol
+        pow10 = k != 0 and abs(abs(r) / 10.0**k - 1) <= tol
         sign = r < 0
         if agree >= len(row) / 2 and (pow10 or sign):
             what = []
@@ -223,8 +254,10 @@ def misprint_candidates(cells: list[Cell], *, tol: float = 0.03) -> list[Cell]:
                 what.append("sign")
             if pow10:
                 what.append(f"a factor 10^{k}")
-            note = (f"automatic: ours/paper = {r:.4g}, off by {' and '.join(what)} while "
-                    f"{agree} of {len(row)} cells of the row agree within 1 %")
+            note = (
+                f"automatic: ours/paper = {r:.4g}, off by {' and '.join(what)} while "
+                f"{agree} of {len(row)} cells of the row agree within 1 %"
+            )
             out.append(replace(c, status="candidate", note=note))
         else:
             out.append(c)
@@ -257,8 +290,21 @@ def fmt(v: float | None, scale: float = 1.0) -> str:
     return f"{v / scale:.4g}"
 
 
-_FIELDS = ("table", "row", "col", "printed", "paper", "ours", "ratio", "status", "tuned",
-           "intended", "ratio_intended", "scale", "note")
+_FIELDS = (
+    "table",
+    "row",
+    "col",
+    "printed",
+    "paper",
+    "ours",
+    "ratio",
+    "status",
+    "tuned",
+    "intended",
+    "ratio_intended",
+    "scale",
+    "note",
+)
 
 
 def cells_to_csv(cells: Sequence[Cell]) -> str:
@@ -300,8 +346,13 @@ def cell_text(c: Cell, *, tuned: bool = False) -> str:
     return text
 
 
-def cells_to_markdown(cells: Sequence[Cell], *, row_label: Callable[[str], str] = str,
-                      col_label: Callable[[str], str] = str, tuned: bool = False) -> str:
+def cells_to_markdown(
+    cells: Sequence[Cell],
+    *,
+    row_label: Callable[[str], str] = str,
+    col_label: Callable[[str], str] = str,
+    tuned: bool = False,
+) -> str:
     """Wide Markdown table (rows × columns as printed) of ``cell_text`` entries."""
     rows: dict[str, dict[str, Cell]] = {}
     cols: list[str] = []
@@ -309,11 +360,13 @@ def cells_to_markdown(cells: Sequence[Cell], *, row_label: Callable[[str], str] 
         rows.setdefault(c.row, {})[c.col] = c
         if c.col not in cols:
             cols.append(c.col)
-    lines = ["| | " + " | ".join(col_label(c) for c in cols) + " |",
-             "|---|" + "---|" * len(cols)]
+    lines = ["| | " + " | ".join(col_label(c) for c in cols) + " |", "|---|" + "---|" * len(cols)]
     for r, d in rows.items():
-        lines.append(f"| {row_label(r)} | " + " | ".join(
-            cell_text(d[c], tuned=tuned) if c in d else "" for c in cols) + " |")
+        lines.append(
+            f"| {row_label(r)} | "
+            + " | ".join(cell_text(d[c], tuned=tuned) if c in d else "" for c in cols)
+            + " |"
+        )
     return "\n".join(lines)
 
 
@@ -350,18 +403,30 @@ def paper_consistency(step_time: float = 1.0) -> list[dict[str, Any]]:
         for a, b in (("ITAE", "IAE"), ("ITSE", "ISE")):
             num, den = val(table, row, cols[a]), val(table, row, cols[b])
             if num is not None and den and num / den < step_time:
-                out.append({"table": table, "row": row, "col": cols[a], "check":
-                            f"{a} >= {step_time:g} s x {b}", "detail":
-                            f"{where}: {a}/{b} = {num / den:.3g} s < {step_time:g} s"})
+                out.append(
+                    {
+                        "table": table,
+                        "row": row,
+                        "col": cols[a],
+                        "check": f"{a} >= {step_time:g} s x {b}",
+                        "detail": f"{where}: {a}/{b} = {num / den:.3g} s < {step_time:g} s",
+                    }
+                )
 
     for case in (2, 3):
         for c in t["5"]["columns"]:
             vals = {i: val("5", f"case{case}.{i}", c) for i in ("ISE", "ITSE", "ITAE", "IAE")}
             for a, b in (("ITAE", "IAE"), ("ITSE", "ISE")):
                 if vals[a] is not None and vals[b] and vals[a] / vals[b] < step_time:
-                    out.append({"table": "5", "row": f"case{case}", "col": c,
-                                "check": f"{a} >= {step_time:g} s x {b}",
-                                "detail": f"{c}: {a}/{b} = {vals[a] / vals[b]:.3g} s"})
+                    out.append(
+                        {
+                            "table": "5",
+                            "row": f"case{case}",
+                            "col": c,
+                            "check": f"{a} >= {step_time:g} s x {b}",
+                            "detail": f"{c}: {a}/{b} = {vals[a] / vals[b]:.3g} s",
+                        }
+                    )
     for row in t["6"]["rows"]:
         for ctrl in t["6"]["controllers"]:
             check("6", row, {i: f"{ctrl}.{i}" for i in ("ISE", "ITSE", "ITAE", "IAE")}, ctrl)
@@ -371,7 +436,13 @@ def paper_consistency(step_time: float = 1.0) -> list[dict[str, Any]]:
             a = val("5", f"case2.{idx}", inv.get(ctrl, ctrl))
             b = val("6", "nominal", f"{ctrl}.{idx}")
             if a is not None and b is not None and abs(a / b - 1) > 1e-9:
-                out.append({"table": "5/6", "row": "case2/nominal", "col": f"{ctrl}.{idx}",
-                            "check": "Table 6 nominal == Table 5 Case 2",
-                            "detail": f"Table 5 prints {a:.5g}, Table 6 prints {b:.5g}"})
+                out.append(
+                    {
+                        "table": "5/6",
+                        "row": "case2/nominal",
+                        "col": f"{ctrl}.{idx}",
+                        "check": "Table 6 nominal == Table 5 Case 2",
+                        "detail": f"Table 5 prints {a:.5g}, Table 6 prints {b:.5g}",
+                    }
+                )
     return out

@@ -44,9 +44,7 @@ def check_bounds(lower: Any, upper: Any) -> tuple[np.ndarray, np.ndarray]:
         except (TypeError, ValueError) as exc:
             raise ConfigError(f"must be a vector of numbers, got {value!r}", field=name) from exc
         if arr.ndim != 1 or arr.size == 0:
-            raise ConfigError(
-                f"must be a non-empty 1-D vector, got shape {arr.shape}", field=name
-            )
+            raise ConfigError(f"must be a non-empty 1-D vector, got shape {arr.shape}", field=name)
         if not np.all(np.isfinite(arr)):
             raise ConfigError(
                 f"must be finite (metaheuristics sample inside the box), got {arr.tolist()}",
@@ -72,8 +70,9 @@ def check_bounds(lower: Any, upper: Any) -> tuple[np.ndarray, np.ndarray]:
     return lo, hi
 
 
-def check_int(name: str, value: Any, *, minimum: int | None = None,
-              maximum: int | None = None) -> int:
+def check_int(
+    name: str, value: Any, *, minimum: int | None = None, maximum: int | None = None
+) -> int:
     """Return ``value`` as int if it is an integer (not bool) within ``[minimum, maximum]``."""
     if isinstance(value, bool) or not isinstance(value, Integral):
         raise ConfigError(f"must be an integer, got {value!r}", field=name)
@@ -85,8 +84,15 @@ def check_int(name: str, value: Any, *, minimum: int | None = None,
     return value
 
 
-def check_real(name: str, value: Any, *, low: float = -math.inf, high: float = math.inf,
-               low_open: bool = False, high_open: bool = False) -> float:
+def check_real(
+    name: str,
+    value: Any,
+    *,
+    low: float = -math.inf,
+    high: float = math.inf,
+    low_open: bool = False,
+    high_open: bool = False,
+) -> float:
     """Return ``value`` as float if it is a finite real number inside the given interval."""
     if isinstance(value, bool) or not isinstance(value, Real):
         raise ConfigError(f"must be a real number, got {value!r}", field=name)

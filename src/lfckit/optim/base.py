@@ -42,6 +42,7 @@ __all__ = ["Optimizer"]
 MAX_POP_SIZE = 1_000_000
 MAX_ITER = 10_000_000
 
+
 class Optimizer(ABC):
     """Abstract bound-constrained minimizer with an ask/tell interface.
 
@@ -87,12 +88,21 @@ class Optimizer(ABC):
     #: Smallest population the algorithm works with.
     min_pop_size: ClassVar[int] = 2
 
-    def __init__(self, lower: Any, upper: Any, *, pop_size: int, max_iter: int,
-                 rng: Any = None, **options: Any) -> None:
+    def __init__(
+        self,
+        lower: Any,
+        upper: Any,
+        *,
+        pop_size: int,
+        max_iter: int,
+        rng: Any = None,
+        **options: Any,
+    ) -> None:
         self.lower, self.upper = check_bounds(lower, upper)
         self.dim: int = int(self.lower.size)
-        self.pop_size: int = check_int("pop_size", pop_size, minimum=self.min_pop_size,
-                                       maximum=MAX_POP_SIZE)
+        self.pop_size: int = check_int(
+            "pop_size", pop_size, minimum=self.min_pop_size, maximum=MAX_POP_SIZE
+        )
         self.max_iter: int = check_int("max_iter", max_iter, minimum=0, maximum=MAX_ITER)
         self.rng, self.seed = resolve_rng(rng)
         unknown_keys(f"algorithm {self.name!r}", options, self.defaults)
@@ -242,8 +252,9 @@ class Optimizer(ABC):
             self._finished = True
         return record
 
-    def result(self, *, success: bool | None = None, message: str | None = None,
-               n_penalized: int = 0) -> OptimizeResult:
+    def result(
+        self, *, success: bool | None = None, message: str | None = None, n_penalized: int = 0
+    ) -> OptimizeResult:
         """Package the run so far as an :class:`~lfckit.optim.result.OptimizeResult`."""
         if self._best_x is None:
             raise RuntimeError("no costs told yet; nothing to report")

@@ -52,18 +52,16 @@ class CMAES(Optimizer):
     min_pop_size = 2
 
     def _check_options(self, options: dict[str, Any]) -> dict[str, Any]:
-        options["sigma0"] = check_real("options.sigma0", options["sigma0"], low=0.0,
-                                       low_open=True)
+        options["sigma0"] = check_real("options.sigma0", options["sigma0"], low=0.0, low_open=True)
         x0 = options["x0"]
         if x0 is not None:
             try:
                 arr = np.array(x0, dtype=np.float64, ndmin=1)
             except (TypeError, ValueError):
-                raise ConfigError(f"must be a vector of numbers, got {x0!r}",
-                                  field="options.x0") from None
-            if arr.shape != (self.dim,) or not np.all(
-                (arr >= self.lower) & (arr <= self.upper)
-            ):
+                raise ConfigError(
+                    f"must be a vector of numbers, got {x0!r}", field="options.x0"
+                ) from None
+            if arr.shape != (self.dim,) or not np.all((arr >= self.lower) & (arr <= self.upper)):
                 raise ConfigError(
                     f"must have {self.dim} entries inside the bounds, got {x0!r}",
                     field="options.x0",
@@ -71,8 +69,16 @@ class CMAES(Optimizer):
             options["x0"] = tuple(float(v) for v in arr)
         return options
 
-    def __init__(self, lower: Any, upper: Any, *, pop_size: int = 50, max_iter: int = 50,
-                 rng: Any = None, **options: Any) -> None:
+    def __init__(
+        self,
+        lower: Any,
+        upper: Any,
+        *,
+        pop_size: int = 50,
+        max_iter: int = 50,
+        rng: Any = None,
+        **options: Any,
+    ) -> None:
         super().__init__(lower, upper, pop_size=pop_size, max_iter=max_iter, rng=rng, **options)
         import cma  # local import: keep `import lfckit` light
 

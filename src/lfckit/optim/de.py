@@ -65,12 +65,21 @@ class DE(Optimizer):
         options["CR"] = check_real("options.CR", options["CR"], low=0.0, high=1.0)
         check_choice("options.variant", options["variant"], ("rand/1/bin", "best/1/bin"))
         if not isinstance(options["dither"], bool):
-            raise ConfigError(f"must be True or False, got {options['dither']!r}",
-                              field="options.dither")
+            raise ConfigError(
+                f"must be True or False, got {options['dither']!r}", field="options.dither"
+            )
         return options
 
-    def __init__(self, lower: Any, upper: Any, *, pop_size: int = 50, max_iter: int = 50,
-                 rng: Any = None, **options: Any) -> None:
+    def __init__(
+        self,
+        lower: Any,
+        upper: Any,
+        *,
+        pop_size: int = 50,
+        max_iter: int = 50,
+        rng: Any = None,
+        **options: Any,
+    ) -> None:
         super().__init__(lower, upper, pop_size=pop_size, max_iter=max_iter, rng=rng, **options)
         self._x: np.ndarray | None = None
         self._f: np.ndarray | None = None

@@ -36,8 +36,9 @@ def fitness_scaling_rank(scores: np.ndarray, n_parents: int) -> np.ndarray:
     return expectation * (n_parents / expectation.sum())
 
 
-def selection_stochastic_uniform(expectation: np.ndarray, n_parents: int,
-                                 rng: np.random.Generator) -> np.ndarray:
+def selection_stochastic_uniform(
+    expectation: np.ndarray, n_parents: int, rng: np.random.Generator
+) -> np.ndarray:
     """MATLAB ``selectionstochunif``: equal steps along a line of sections ~ expectation.
 
     The first step is a uniform number below the step size ``1/n_parents``; each step picks
@@ -115,39 +116,54 @@ class GA(Optimizer):
     """
 
     name = "ga"
-    defaults = MappingProxyType({
-        "elite_count": None,
-        "crossover_fraction": 0.8,
-        "mutation": "adaptfeasible",
-        "gaussian_scale": 1.0,
-        "gaussian_shrink": 1.0,
-        "constraint_tolerance": 1e-3,
-    })
+    defaults = MappingProxyType(
+        {
+            "elite_count": None,
+            "crossover_fraction": 0.8,
+            "mutation": "adaptfeasible",
+            "gaussian_scale": 1.0,
+            "gaussian_shrink": 1.0,
+            "constraint_tolerance": 1e-3,
+        }
+    )
     min_pop_size = 2
 
     def _check_options(self, options: dict[str, Any]) -> dict[str, Any]:
         elite = options["elite_count"]
         if elite is None:
             elite = math.ceil(0.05 * self.pop_size)
-        options["elite_count"] = check_int("options.elite_count", elite, minimum=0,
-                                           maximum=self.pop_size - 1)
+        options["elite_count"] = check_int(
+            "options.elite_count", elite, minimum=0, maximum=self.pop_size - 1
+        )
         options["crossover_fraction"] = check_real(
-            "options.crossover_fraction", options["crossover_fraction"], low=0.0, high=1.0)
+            "options.crossover_fraction", options["crossover_fraction"], low=0.0, high=1.0
+        )
         check_choice("options.mutation", options["mutation"], ("adaptfeasible", "gaussian"))
-        options["gaussian_scale"] = check_real("options.gaussian_scale",
-                                               options["gaussian_scale"], low=0.0)
-        options["gaussian_shrink"] = check_real("options.gaussian_shrink",
-                                                options["gaussian_shrink"], low=0.0, high=1.0)
+        options["gaussian_scale"] = check_real(
+            "options.gaussian_scale", options["gaussian_scale"], low=0.0
+        )
+        options["gaussian_shrink"] = check_real(
+            "options.gaussian_shrink", options["gaussian_shrink"], low=0.0, high=1.0
+        )
         options["constraint_tolerance"] = check_real(
-            "options.constraint_tolerance", options["constraint_tolerance"], low=0.0)
+            "options.constraint_tolerance", options["constraint_tolerance"], low=0.0
+        )
         n_rest = self.pop_size - options["elite_count"]
         n_xover = math.floor(options["crossover_fraction"] * n_rest + 0.5)
         if n_xover == 0 and n_rest - n_xover == 0:  # pragma: no cover - guarded above
             raise ConfigError("no children would be created", field="options.elite_count")
         return options
 
-    def __init__(self, lower: Any, upper: Any, *, pop_size: int = 50, max_iter: int = 50,
-                 rng: Any = None, **options: Any) -> None:
+    def __init__(
+        self,
+        lower: Any,
+        upper: Any,
+        *,
+        pop_size: int = 50,
+        max_iter: int = 50,
+        rng: Any = None,
+        **options: Any,
+    ) -> None:
         super().__init__(lower, upper, pop_size=pop_size, max_iter=max_iter, rng=rng, **options)
         self._elite: int = self.options["elite_count"]
         n_rest = self.pop_size - self._elite
@@ -166,8 +182,12 @@ class GA(Optimizer):
         return self._step_size
 
     def _stats(self) -> dict[str, Any]:
-        return {"elite_count": self._elite, "n_crossover": self._n_xover,
-                "n_mutation": self._n_mut, "step_size": self._step_size}
+        return {
+            "elite_count": self._elite,
+            "n_crossover": self._n_xover,
+            "n_mutation": self._n_mut,
+            "step_size": self._step_size,
+        }
 
     def _ask(self) -> np.ndarray:
         if self._x is None:
@@ -181,11 +201,11 @@ class GA(Optimizer):
         parents = parents[rng.permutation(n_parents)]
         self._elite_idx = np.argsort(self._f, kind="stable")[: self._elite]
         x = self._x
-        a = x[parents[0: 2 * self._n_xover: 2]]
-        b = x[parents[1: 2 * self._n_xover: 2]]
+        a = x[parents[0 : 2 * self._n_xover : 2]]
+        b = x[parents[1 : 2 * self._n_xover : 2]]
         mask = rng.random((self._n_xover, self.dim)) < 0.5
         xover = np.where(mask, a, b)
-        mut_parents = x[parents[2 * self._n_xover:]]
+        mut_parents = x[parents[2 * self._n_xover :]]
         if self.options["mutation"] == "adaptfeasible":
             mut = self._mutate_adaptfeasible(mut_parents)
         else:

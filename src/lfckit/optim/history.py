@@ -139,7 +139,9 @@ class History(Sequence[IterationRecord]):
 
         columns = [f.name for f in fields(IterationRecord)]
         return pd.DataFrame(
-            {c: self._column(c, np.int64 if c in ("iteration", "nfev") else np.float64)
-             for c in columns},
+            {
+                c: self._column(c, np.int64 if c in ("iteration", "nfev") else np.float64)
+                for c in columns
+            },
             columns=columns,
         )

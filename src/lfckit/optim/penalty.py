@@ -44,8 +44,9 @@ class Penalty:
     2
     """
 
-    def __init__(self, value: float | None = None, *, factor: float = 10.0,
-                 floor: float = 1e10) -> None:
+    def __init__(
+        self, value: float | None = None, *, factor: float = 10.0, floor: float = 1e10
+    ) -> None:
         self.value = None if value is None else check_real("penalty", value)
         self.factor = check_real("penalty.factor", factor, low=1.0, low_open=True)
         self.floor = check_real("penalty.floor", floor)

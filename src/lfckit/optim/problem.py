@@ -207,8 +207,14 @@ def _n_of(ctrl: Any) -> int:
     return 1
 
 
-def failure_penalty(objective: str, n_signals: int, window: tuple[float, float],
-                    weights: Sequence[float], combine: str, xmax: float = DEFAULT_XMAX) -> float:
+def failure_penalty(
+    objective: str,
+    n_signals: int,
+    window: tuple[float, float],
+    weights: Sequence[float],
+    combine: str,
+    xmax: float = DEFAULT_XMAX,
+) -> float:
     """Cost of a candidate that cannot be designed or diverges: 2 × the largest finite J.
 
     A member that does not diverge keeps every state, so every signal, within ``|y| <= xmax``
@@ -273,7 +279,9 @@ class TuningProblem:
             raise ConfigError(
                 f"controller type {getattr(ctrl, 'type', ctype.__name__)!r} has no tunable "
                 f"parameters; use one of i, pi, pid, cdm, fuzzy-pi-pd",
-                field="controller.type", source=case.source)
+                field="controller.type",
+                source=case.source,
+            )
         self.nominal_system = case.system
         n = case.system.n_areas
         self.n_areas = n
@@ -283,22 +291,32 @@ class TuningProblem:
             raise ConfigError(
                 "a cdm controller is tuned through 'tau', 'gamma' and 'kb0'; give those in "
                 "[controller] (as a start or reference), not 'ac'/'bc'",
-                field="controller", source=case.source)
+                field="controller",
+                source=case.source,
+            )
         seen: set[str] = set()
         for k, p in enumerate(spec.parameters):
             if p not in valid:
                 raise ConfigError(
                     f"unknown parameter {p!r} for a {ctrl.type!r} controller; valid: "
-                    f"{', '.join(valid)}", field=f"tune.parameters[{k + 1}]", source=case.source)
+                    f"{', '.join(valid)}",
+                    field=f"tune.parameters[{k + 1}]",
+                    source=case.source,
+                )
             if p in seen:
-                raise ConfigError(f"parameter {p!r} is listed twice",
-                                  field=f"tune.parameters[{k + 1}]", source=case.source)
+                raise ConfigError(
+                    f"parameter {p!r} is listed twice",
+                    field=f"tune.parameters[{k + 1}]",
+                    source=case.source,
+                )
             seen.add(p)
         for k, p in enumerate(spec.shared):
             if p not in seen:
                 raise ConfigError(
                     f"{p!r} is not one of the tuned parameters {spec.parameters}",
-                    field=f"tune.shared[{k + 1}]", source=case.source)
+                    field=f"tune.shared[{k + 1}]",
+                    source=case.source,
+                )
         n_gamma = len(ctrl.gamma) if isinstance(ctrl, CDMController) and ctrl.gamma else 5
         groups: list[list[_Var]] = []
         for p in spec.parameters:
@@ -318,18 +336,27 @@ class TuningProblem:
             i = int(bad[0])
             raise ConfigError(
                 f"lower < upper is required; {self.names[i]} has lower = {self.lower[i]:g} >= "
-                f"upper = {self.upper[i]:g}", field="tune.lower", source=case.source)
+                f"upper = {self.upper[i]:g}",
+                field="tune.lower",
+                source=case.source,
+            )
         if isinstance(ctrl, CDMController):
             for i, v in enumerate(self._vars):
                 if self.lower[i] <= 0:
                     raise ConfigError(
                         f"{v.name} must stay > 0 for the CDM design (tau, gamma, kb0 > 0); "
-                        f"got lower = {self.lower[i]:g}", field="tune.lower", source=case.source)
+                        f"got lower = {self.lower[i]:g}",
+                        field="tune.lower",
+                        source=case.source,
+                    )
         self._base = ctrl.model_dump()
         self.max_hf_gain = spec.max_hf_gain
         if spec.max_hf_gain is not None and isinstance(ctrl, FuzzyPIPDController):
-            raise ConfigError("applies to linear controllers (i, pi, pid, cdm) only",
-                              field="tune.max_hf_gain", source=case.source)
+            raise ConfigError(
+                "applies to linear controllers (i, pi, pid, cdm) only",
+                field="tune.max_hf_gain",
+                source=case.source,
+            )
         # --- objective
         self.objective = spec.objective
         self._index = INDEX_NAMES.index(spec.objective)
@@ -339,7 +366,10 @@ class TuningProblem:
             if not m or not 1 <= int(m.group(2)) <= n:
                 raise ConfigError(
                     f"unknown signal {s!r}; signals are df, dptie, dpm, pg, u, ace followed by "
-                    f"an area number 1..{n}", field=f"tune.signals[{k + 1}]", source=case.source)
+                    f"an area number 1..{n}",
+                    field=f"tune.signals[{k + 1}]",
+                    source=case.source,
+                )
         self.signals: tuple[str, ...] = tuple(signals)
         self.combine = spec.combine
         # --- scenarios
@@ -350,21 +380,29 @@ class TuningProblem:
         for k, e in enumerate(entries):
             fld = f"tune.scenarios[{k + 1}]"
             if e.area is not None and e.area > n:
-                raise ConfigError(f"refers to area {e.area}, but the system has {n} area(s)",
-                                  field=f"{fld}.area", source=case.source)
+                raise ConfigError(
+                    f"refers to area {e.area}, but the system has {n} area(s)",
+                    field=f"{fld}.area",
+                    source=case.source,
+                )
             for j, ld in enumerate(e.loads):
                 if ld.area > n:
-                    raise ConfigError(f"refers to area {ld.area}, but the system has {n} area(s)",
-                                      field=f"{fld}.loads[{j + 1}].area", source=case.source)
+                    raise ConfigError(
+                        f"refers to area {ld.area}, but the system has {n} area(s)",
+                        field=f"{fld}.loads[{j + 1}].area",
+                        source=case.source,
+                    )
             changes = list(base.changes)
             changes += [ParameterChange(param=p, area=e.area, scale=v) for p, v in e.scale.items()]
             changes += [ParameterChange(param=p, area=e.area, set=v) for p, v in e.set.items()]
             try:
-                sc = Scenario(t_end=base.t_end, dt=dt, loads=[*base.loads, *e.loads],
-                              changes=changes)
+                sc = Scenario(
+                    t_end=base.t_end, dt=dt, loads=[*base.loads, *e.loads], changes=changes
+                )
             except ValidationError as exc:
-                raise ConfigError(pydantic_error(exc).reason, field="tune.dt",
-                                  source=case.source) from None
+                raise ConfigError(
+                    pydantic_error(exc).reason, field="tune.dt", source=case.source
+                ) from None
             scens.append(sc)
             names.append(e.name or f"scenario {k + 1}")
             weights.append(e.weight)
@@ -374,17 +412,29 @@ class TuningProblem:
         self.dt = float(dt)
         if spec.window is not None:
             t0, t1 = spec.window
-            if not (math.isfinite(t0) and math.isfinite(t1) and 0 <= t0 < t1
-                    and t1 <= base.t_end + 1e-9):
+            if not (
+                math.isfinite(t0) and math.isfinite(t1) and 0 <= t0 < t1 and t1 <= base.t_end + 1e-9
+            ):
                 raise ConfigError(
                     f"must satisfy 0 <= t0 < t1 <= t_end = {base.t_end:g} s, got {[t0, t1]}",
-                    field="tune.window", source=case.source)
+                    field="tune.window",
+                    source=case.source,
+                )
             self.window = (float(t0), float(t1))
         else:
             self.window = (0.0, float(base.t_end))
-        self.penalty = float(spec.penalty) if spec.penalty is not None else failure_penalty(
-            self.objective, len(self.signals), self.window, list(self.weights), self.combine,
-            self.xmax)
+        self.penalty = (
+            float(spec.penalty)
+            if spec.penalty is not None
+            else failure_penalty(
+                self.objective,
+                len(self.signals),
+                self.window,
+                list(self.weights),
+                self.combine,
+                self.xmax,
+            )
+        )
         #: the default penalty is graded by the violation (a fixed one is not)
         self.graded = spec.penalty is None
 
@@ -410,9 +460,9 @@ class TuningProblem:
 
     def with_dt(self, dt: float) -> TuningProblem:
         """The same problem integrated with another step (e.g. to check a tuned J)."""
-        return TuningProblem.from_case(replace(self.case, tune={**(self.case.tune or {}),
-                                                                "dt": float(dt)}),
-                                       xmax=self.xmax)
+        return TuningProblem.from_case(
+            replace(self.case, tune={**(self.case.tune or {}), "dt": float(dt)}), xmax=self.xmax
+        )
 
     def _bounds(self, values: list[float], which: str, groups: list[list[_Var]]) -> np.ndarray:
         if len(values) == len(groups):
@@ -423,7 +473,10 @@ class TuningProblem:
             raise ConfigError(
                 f"has {len(values)} value(s); give one per parameter name ({len(groups)}: "
                 f"{', '.join(self.spec.parameters)}) or one per variable ({self.dim}: "
-                f"{', '.join(self.names)})", field=f"tune.{which}", source=self.case.source)
+                f"{', '.join(self.names)})",
+                field=f"tune.{which}",
+                source=self.case.source,
+            )
         arr = np.asarray(out, dtype=float)
         arr.setflags(write=False)
         return arr
@@ -439,8 +492,10 @@ class TuningProblem:
         missing = [k for k in self.names if k not in values]
         extra = [k for k in values if k not in self.names]
         if missing or extra:
-            raise ConfigError(f"expected the names {list(self.names)}; missing {missing}, "
-                              f"unknown {extra}", field="x")
+            raise ConfigError(
+                f"expected the names {list(self.names)}; missing {missing}, unknown {extra}",
+                field="x",
+            )
         return np.array([float(values[k]) for k in self.names])
 
     def x_case(self) -> np.ndarray | None:
@@ -467,8 +522,9 @@ class TuningProblem:
     def _check_x(self, x: Any) -> np.ndarray:
         arr = np.asarray(x, dtype=float).reshape(-1)
         if arr.shape != (self.dim,):
-            raise ConfigError(f"expected {self.dim} values ({', '.join(self.names)}), "
-                              f"got {arr.size}", field="x")
+            raise ConfigError(
+                f"expected {self.dim} values ({', '.join(self.names)}), got {arr.size}", field="x"
+            )
         return arr
 
     def spec_of(self, x: Sequence[float]) -> Any:
@@ -583,7 +639,7 @@ class TuningProblem:
             res = []
             for i in range(len(rows)):
                 try:
-                    res.extend(self._simulate(members[i * S:(i + 1) * S]))
+                    res.extend(self._simulate(members[i * S : (i + 1) * S]))
                 except (LfcError, ValueError, np.linalg.LinAlgError):
                     res.extend([None] * S)
         t0, t1 = self.window
@@ -602,11 +658,15 @@ class TuningProblem:
             # wild candidates overflow the matrix exponential of the plan; they diverge and
             # are penalised, so the warning is noise here
             warnings.simplefilter("ignore", RuntimeWarning)
-            return simulate_members(members, windows=[self.window], store=False,
-                                    signals=list(self.signals), xmax=self.xmax)
+            return simulate_members(
+                members,
+                windows=[self.window],
+                store=False,
+                signals=list(self.signals),
+                xmax=self.xmax,
+            )
 
-    def combine_costs(self, costs: np.ndarray, violations: np.ndarray | None = None
-                      ) -> np.ndarray:
+    def combine_costs(self, costs: np.ndarray, violations: np.ndarray | None = None) -> np.ndarray:
         """Combine ``(P, S)`` scenario costs to ``(P,)`` with the weights; a failed candidate
         costs the penalty, graded by its violation when the penalty is the default one."""
         costs = np.asarray(costs, dtype=float)
@@ -632,8 +692,12 @@ class TuningProblem:
     # ------------------------------------------------------------------ output
     def to_case(self, x: Sequence[float]) -> Case:
         """The case with the tuned controller and without its ``[tune]`` table."""
-        return replace(self.case, controller=self.controller(x), tune=None,
-                       name=f"{self.case.name}-tuned" if self.case.name else "tuned")
+        return replace(
+            self.case,
+            controller=self.controller(x),
+            tune=None,
+            name=f"{self.case.name}-tuned" if self.case.name else "tuned",
+        )
 
     def case_dict(self, x: Sequence[float]) -> dict[str, Any]:
         """A ready case file (as a dict for TOML) with the tuned controller, no ``[tune]``.
@@ -676,11 +740,13 @@ class TuningProblem:
             "combine": self.combine,
             "dt": self.dt,
             "scenarios": [
-                {"name": nm, "weight": float(w),
-                 "changes": [c.model_dump(mode="json", exclude_none=True) for c in sc.changes],
-                 "loads": [ld.model_dump(mode="json", exclude_none=True) for ld in sc.loads]}
-                for nm, w, sc in zip(self.scenario_names, self.weights, self.scenarios,
-                                     strict=True)
+                {
+                    "name": nm,
+                    "weight": float(w),
+                    "changes": [c.model_dump(mode="json", exclude_none=True) for c in sc.changes],
+                    "loads": [ld.model_dump(mode="json", exclude_none=True) for ld in sc.loads],
+                }
+                for nm, w, sc in zip(self.scenario_names, self.weights, self.scenarios, strict=True)
             ],
             "penalty": self.penalty,
             "max_hf_gain": self.max_hf_gain,
@@ -688,7 +754,8 @@ class TuningProblem:
         }
 
     def __repr__(self) -> str:
-        return (f"TuningProblem({self.case.controller.type}, dim={self.dim}, "
-                f"names={list(self.names)}, scenarios={len(self.scenarios)}, "
-                f"objective={self.objective}, combine={self.combine})")
-
+        return (
+            f"TuningProblem({self.case.controller.type}, dim={self.dim}, "
+            f"names={list(self.names)}, scenarios={len(self.scenarios)}, "
+            f"objective={self.objective}, combine={self.combine})"
+        )

@@ -76,13 +76,15 @@ class PSO(Optimizer):
     """
 
     name = "pso"
-    defaults = MappingProxyType({
-        "self_weight": 1.49,
-        "social_weight": 1.49,
-        "inertia_range": (0.1, 1.1),
-        "min_neighbors_fraction": 0.25,
-        "initial_swarm_span": 2000.0,
-    })
+    defaults = MappingProxyType(
+        {
+            "self_weight": 1.49,
+            "social_weight": 1.49,
+            "inertia_range": (0.1, 1.1),
+            "min_neighbors_fraction": 0.25,
+            "initial_swarm_span": 2000.0,
+        }
+    )
     min_pop_size = 2
 
     def _check_options(self, options: dict[str, Any]) -> dict[str, Any]:
@@ -92,25 +94,33 @@ class PSO(Optimizer):
         try:
             lo_w, hi_w = (float(v) for v in rng_)
         except (TypeError, ValueError):
-            raise ConfigError(f"must be a pair of numbers, got {rng_!r}",
-                              field="options.inertia_range") from None
-        if not (math.isfinite(lo_w) and math.isfinite(hi_w)) or lo_w > hi_w or (
-            lo_w < 0 < hi_w
-        ):
+            raise ConfigError(
+                f"must be a pair of numbers, got {rng_!r}", field="options.inertia_range"
+            ) from None
+        if not (math.isfinite(lo_w) and math.isfinite(hi_w)) or lo_w > hi_w or (lo_w < 0 < hi_w):
             raise ConfigError(
                 f"must be finite (low, high) with low <= high, both of one sign; got {rng_!r}",
                 field="options.inertia_range",
             )
         options["inertia_range"] = (lo_w, hi_w)
         options["min_neighbors_fraction"] = check_real(
-            "options.min_neighbors_fraction", options["min_neighbors_fraction"],
-            low=0.0, high=1.0)
+            "options.min_neighbors_fraction", options["min_neighbors_fraction"], low=0.0, high=1.0
+        )
         options["initial_swarm_span"] = check_real(
-            "options.initial_swarm_span", options["initial_swarm_span"], low=0.0, low_open=True)
+            "options.initial_swarm_span", options["initial_swarm_span"], low=0.0, low_open=True
+        )
         return options
 
-    def __init__(self, lower: Any, upper: Any, *, pop_size: int = 50, max_iter: int = 50,
-                 rng: Any = None, **options: Any) -> None:
+    def __init__(
+        self,
+        lower: Any,
+        upper: Any,
+        *,
+        pop_size: int = 50,
+        max_iter: int = 50,
+        rng: Any = None,
+        **options: Any,
+    ) -> None:
         super().__init__(lower, upper, pop_size=pop_size, max_iter=max_iter, rng=rng, **options)
         o = self.options
         self._w_min, self._w_max = o["inertia_range"]
@@ -152,8 +162,11 @@ class PSO(Optimizer):
         u2 = rng.random((P, self.dim))
         o = self.options
         x = self._x
-        v_new = (self._w * self._v + o["self_weight"] * u1 * (self._px - x)
-                 + o["social_weight"] * u2 * (self._px[best_nb] - x))
+        v_new = (
+            self._w * self._v
+            + o["self_weight"] * u1 * (self._px - x)
+            + o["social_weight"] * u2 * (self._px[best_nb] - x)
+        )
         ok = np.all(np.isfinite(v_new), axis=1)
         self._v[ok] = v_new[ok]
         x_new = x + self._v

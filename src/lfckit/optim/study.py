@@ -328,7 +328,8 @@ def load_study(path: str | os.PathLike[str]) -> StudySpec:
     for key in data:
         if key != "study":
             raise ConfigError(
-                f"unknown key {key!r}; a study file holds one [study] table", field=key,
+                f"unknown key {key!r}; a study file holds one [study] table",
+                field=key,
                 source=source,
             )
     table = data.get("study")
@@ -343,15 +344,17 @@ def load_study(path: str | os.PathLike[str]) -> StudySpec:
     case = spec.case_path()
     if not case.is_file():
         raise ConfigError(
-            f"case file {spec.case!r} not found (looked for {case})", field="study.case",
+            f"case file {spec.case!r} not found (looked for {case})",
+            field="study.case",
             source=source,
         )
     return spec
 
 
 def _canonical_json(obj: Any) -> str:
-    return json.dumps(obj, sort_keys=True, separators=(",", ":"), ensure_ascii=False,
-                      allow_nan=False)
+    return json.dumps(
+        obj, sort_keys=True, separators=(",", ":"), ensure_ascii=False, allow_nan=False
+    )
 
 
 def spec_hash(spec: StudySpec, extra: Any = None) -> str:
@@ -508,8 +511,7 @@ def _versions() -> dict[str, str | None]:
         "python": platform.python_version(),
         "platform": platform.platform(),
     }
-    for dist in ("lfckit", "numpy", "scipy", "numba", "pandas", "pydantic", "dask",
-                 "distributed"):
+    for dist in ("lfckit", "numpy", "scipy", "numba", "pandas", "pydantic", "dask", "distributed"):
         try:
             out[dist] = metadata.version(dist)
         except metadata.PackageNotFoundError:
@@ -721,8 +723,9 @@ class RunRecord:
         """``"<entropy>:<spawn key>"``, e.g. ``"2024:3"``."""
         return f"{self.entropy}:{'.'.join(map(str, self.spawn_key))}"
 
-    def curve(self, x: Literal["iteration", "evaluations"] = "iteration") -> tuple[np.ndarray,
-                                                                                    np.ndarray]:
+    def curve(
+        self, x: Literal["iteration", "evaluations"] = "iteration"
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Best-so-far J against iterations or evaluations (empty arrays without history)."""
         h = self.history
         key = x if x in h or x != "evaluations" else "nfev"
@@ -836,9 +839,15 @@ class StudyResult:
         rows = []
         for r in self.records:
             row: dict[str, Any] = {
-                "task_id": r.task_id, "optimizer": r.optimizer, "run": r.run,
-                "grid": r.grid_index, "seed": r.seed, "fun": r.fun, "nfev": r.nfev,
-                "nit": r.nit, "runtime_s": r.runtime_s,
+                "task_id": r.task_id,
+                "optimizer": r.optimizer,
+                "run": r.run,
+                "grid": r.grid_index,
+                "seed": r.seed,
+                "fun": r.fun,
+                "nfev": r.nfev,
+                "nit": r.nit,
+                "runtime_s": r.runtime_s,
             }
             row.update({f"x{i}": v for i, v in enumerate(r.x)})
             rows.append(row)
@@ -884,8 +893,16 @@ class StudyResult:
             )
             rows.append(row)
         columns = ([] if self.spec.grid is None else ["grid"]) + [
-            "optimizer", "runs", "min", "max", "mean", "std", "median", "best_run",
-            "best_seed", "mean_time_s",
+            "optimizer",
+            "runs",
+            "min",
+            "max",
+            "mean",
+            "std",
+            "median",
+            "best_run",
+            "best_seed",
+            "mean_time_s",
         ]
         return pd.DataFrame(rows, columns=columns)
 
@@ -932,16 +949,25 @@ class StudyResult:
                 lo, hi = np.nanmin(ys, axis=0), np.nanmax(ys, axis=0)
             best_run = self.best(opt, j).run
             best_i = next((i for i, c in enumerate(curves) if c[0].run == best_run), 0)
-            frame = pd.DataFrame({
-                "optimizer": opt, x: grid, "best_run": ys[best_i], "mean": mean, "std": std,
-                "min": lo, "max": hi, "n": n,
-            })
+            frame = pd.DataFrame(
+                {
+                    "optimizer": opt,
+                    x: grid,
+                    "best_run": ys[best_i],
+                    "mean": mean,
+                    "std": std,
+                    "min": lo,
+                    "max": hi,
+                    "n": n,
+                }
+            )
             if self.spec.grid is not None:
                 frame.insert(0, "grid", j)
             frames.append(frame)
         if not frames:
-            return pd.DataFrame(columns=["optimizer", x, "best_run", "mean", "std", "min",
-                                         "max", "n"])
+            return pd.DataFrame(
+                columns=["optimizer", x, "best_run", "mean", "std", "min", "max", "n"]
+            )
         return pd.concat(frames, ignore_index=True)
 
 
@@ -1052,8 +1078,15 @@ def _check_run_doc(doc: Any, task: RunTask, digest: str, path: Path) -> None:
     if not isinstance(doc, dict) or doc.get("format") != RUN_FORMAT:
         raise _CorruptRunFile("not an lfckit run file")
     types = {
-        "spec_hash": str, "task_id": str, "optimizer": str, "run": int, "fun": float | int,
-        "x": list, "history": dict, "runtime_s": float | int, "seed": dict,
+        "spec_hash": str,
+        "task_id": str,
+        "optimizer": str,
+        "run": int,
+        "fun": float | int,
+        "x": list,
+        "history": dict,
+        "runtime_s": float | int,
+        "seed": dict,
     }
     for key, typ in types.items():
         if key not in doc:
@@ -1072,10 +1105,22 @@ def _check_run_doc(doc: Any, task: RunTask, digest: str, path: Path) -> None:
             field="out",
         )
     seed = doc["seed"]
-    mine = (task.task_id, task.optimizer, task.run, task.grid_index, task.entropy,
-            list(task.spawn_key))
-    theirs = (doc["task_id"], doc["optimizer"], doc["run"], doc.get("grid_index"),
-              seed.get("entropy"), seed.get("spawn_key"))
+    mine = (
+        task.task_id,
+        task.optimizer,
+        task.run,
+        task.grid_index,
+        task.entropy,
+        list(task.spawn_key),
+    )
+    theirs = (
+        doc["task_id"],
+        doc["optimizer"],
+        doc["run"],
+        doc.get("grid_index"),
+        seed.get("entropy"),
+        seed.get("spawn_key"),
+    )
     if mine != theirs:
         raise ConfigError(
             f"{path} holds run {doc['task_id']!r} (seed {seed.get('entropy')}:"
@@ -1149,8 +1194,9 @@ def _study_doc(spec: StudySpec, digest: str, extra: Any, n_tasks: int) -> dict[s
     }
 
 
-def _prepare_folder(out: Path, spec: StudySpec, digest: str, extra: Any, n_tasks: int,
-                    resume: bool) -> None:
+def _prepare_folder(
+    out: Path, spec: StudySpec, digest: str, extra: Any, n_tasks: int, resume: bool
+) -> None:
     study_json = out / "study.json"
     if study_json.exists():
         try:
@@ -1186,8 +1232,9 @@ def _prepare_folder(out: Path, spec: StudySpec, digest: str, extra: Any, n_tasks
     atomic_write_json(study_json, _study_doc(spec, digest, extra, n_tasks))
 
 
-def _scan_runs(out: Path, tasks: Sequence[RunTask], digest: str,
-               notes: list[str]) -> dict[int, RunRecord]:
+def _scan_runs(
+    out: Path, tasks: Sequence[RunTask], digest: str, notes: list[str]
+) -> dict[int, RunRecord]:
     """Valid finished runs by task index; corrupted files moved aside (noted); foreign -> error."""
     found: dict[int, RunRecord] = {}
     expected = {t.relpath for t in tasks}
@@ -1218,8 +1265,10 @@ def _scan_runs(out: Path, tasks: Sequence[RunTask], digest: str,
             dest = out / "runs" / ".corrupt" / task.optimizer / f"{path.name}.{stamp}"
             dest.parent.mkdir(parents=True, exist_ok=True)
             os.replace(path, dest)
-            note = (f"{task.relpath}: corrupted run file ({exc}); moved to "
-                    f"{dest.relative_to(out).as_posix()} and the run is redone")
+            note = (
+                f"{task.relpath}: corrupted run file ({exc}); moved to "
+                f"{dest.relative_to(out).as_posix()} and the run is redone"
+            )
             notes.append(note)
             warnings.warn(note, StudyWarning, stacklevel=3)
             continue
@@ -1237,8 +1286,11 @@ def _run_doc(task: RunTask, payload: Mapping[str, Any]) -> dict[str, Any]:
         "run": task.run,
         "grid_index": task.grid_index,
         "overrides": dict(task.overrides),
-        "seed": {"entropy": task.entropy, "spawn_key": list(task.spawn_key),
-                 "scheme": "numpy.random.SeedSequence(entropy, spawn_key=spawn_key)"},
+        "seed": {
+            "entropy": task.entropy,
+            "spawn_key": list(task.spawn_key),
+            "scheme": "numpy.random.SeedSequence(entropy, spawn_key=spawn_key)",
+        },
         "pop": task.pop,
         "iters": task.iters,
         "options": dict(task.options),
@@ -1383,10 +1435,17 @@ def run_study(
             (out / "COMPLETE").unlink()
         todo = deque(t for t in tasks if t.index not in records)
         if todo:
-            atomic_write_json(out / "INCOMPLETE", {
-                "state": "running", "done": reused, "total": total, "pid": os.getpid(),
-                "host": socket.gethostname(), "updated": _now(),
-            })
+            atomic_write_json(
+                out / "INCOMPLETE",
+                {
+                    "state": "running",
+                    "done": reused,
+                    "total": total,
+                    "pid": os.getpid(),
+                    "host": socket.gethostname(),
+                    "updated": _now(),
+                },
+            )
         best: dict[str, float] = {}
         for rec in records.values():
             key = _group_key(rec.optimizer, rec.grid_index)
@@ -1411,16 +1470,25 @@ def run_study(
                 if isinstance(exc, cf.CancelledError):
                     return
                 failures[task.task_id] = "".join(
-                    traceback.format_exception_only(type(exc), exc)).strip()
+                    traceback.format_exception_only(type(exc), exc)
+                ).strip()
             if progress is not None:
                 elapsed = time.perf_counter() - start
                 left = total - len(records) - len(failures)
                 eta = elapsed / computed * left if computed else None
-                progress(StudyProgress(
-                    done=len(records), total=total, reused=reused, failed=len(failures),
-                    record=record, task_id=task.task_id, best=dict(best), elapsed_s=elapsed,
-                    eta_s=eta,
-                ))
+                progress(
+                    StudyProgress(
+                        done=len(records),
+                        total=total,
+                        reused=reused,
+                        failed=len(failures),
+                        record=record,
+                        task_id=task.task_id,
+                        best=dict(best),
+                        elapsed_s=elapsed,
+                        eta_s=eta,
+                    )
+                )
 
         interrupted = False
         broken: str | None = None
@@ -1467,9 +1535,14 @@ def run_study(
                     _mark_incomplete(out, records, tasks, failures, "abandoned", notes)
                     raise
         result = StudyResult(
-            spec=spec, spec_hash=digest, out_dir=out,
-            records=tuple(records[i] for i in sorted(records)), total=total,
-            failures=dict(failures), warnings=tuple(notes), interrupted=interrupted,
+            spec=spec,
+            spec_hash=digest,
+            out_dir=out,
+            records=tuple(records[i] for i in sorted(records)),
+            total=total,
+            failures=dict(failures),
+            warnings=tuple(notes),
+            interrupted=interrupted,
             elapsed_s=time.perf_counter() - start,
         )
         if broken:
@@ -1477,11 +1550,19 @@ def run_study(
             result = dataclasses.replace(result, warnings=tuple(notes))
         _write_tables(out, result)
         if result.complete:
-            atomic_write_json(out / "COMPLETE", {
-                "state": "complete", "total": total, "reused": reused, "computed": computed,
-                "finished": _now(), "elapsed_s": result.elapsed_s, "spec_hash": digest,
-                "table3": _table_records(result.table3()),
-            })
+            atomic_write_json(
+                out / "COMPLETE",
+                {
+                    "state": "complete",
+                    "total": total,
+                    "reused": reused,
+                    "computed": computed,
+                    "finished": _now(),
+                    "elapsed_s": result.elapsed_s,
+                    "spec_hash": digest,
+                    "table3": _table_records(result.table3()),
+                },
+            )
             with contextlib.suppress(FileNotFoundError):
                 (out / "INCOMPLETE").unlink()
         else:
@@ -1498,14 +1579,28 @@ def run_study(
         return result
 
 
-def _mark_incomplete(out: Path, records: Mapping[int, RunRecord], tasks: Sequence[RunTask],
-                     failures: Mapping[str, str], state: str, notes: Sequence[str]) -> None:
+def _mark_incomplete(
+    out: Path,
+    records: Mapping[int, RunRecord],
+    tasks: Sequence[RunTask],
+    failures: Mapping[str, str],
+    state: str,
+    notes: Sequence[str],
+) -> None:
     missing = [t.task_id for t in tasks if t.index not in records]
-    atomic_write_json(out / "INCOMPLETE", {
-        "state": state, "done": len(records), "total": len(tasks), "missing": missing,
-        "failures": dict(failures), "warnings": list(notes), "updated": _now(),
-        "hint": "rerun with resume=True (--resume) to finish the missing runs",
-    })
+    atomic_write_json(
+        out / "INCOMPLETE",
+        {
+            "state": state,
+            "done": len(records),
+            "total": len(tasks),
+            "missing": missing,
+            "failures": dict(failures),
+            "warnings": list(notes),
+            "updated": _now(),
+            "hint": "rerun with resume=True (--resume) to finish the missing runs",
+        },
+    )
 
 
 def read_study(out_dir: str | os.PathLike[str]) -> StudyResult:
@@ -1549,9 +1644,14 @@ def read_study(out_dir: str | os.PathLike[str]) -> StudyResult:
             notes.append(f"{task.relpath}: corrupted run file ({exc}); left out")
             continue
         records[task.index] = RunRecord.from_doc(run_doc, task.relpath)
-    return StudyResult(spec=spec, spec_hash=digest, out_dir=out,
-                       records=tuple(records[i] for i in sorted(records)), total=len(tasks),
-                       warnings=tuple(notes))
+    return StudyResult(
+        spec=spec,
+        spec_hash=digest,
+        out_dir=out,
+        records=tuple(records[i] for i in sorted(records)),
+        total=len(tasks),
+        warnings=tuple(notes),
+    )
 
 
 def print_progress(file: Any = None) -> Callable[[StudyProgress], None]:
@@ -1574,7 +1674,11 @@ def print_progress(file: Any = None) -> Callable[[StudyProgress], None]:
         width = len(str(p.total))
         what = f"J={p.record.fun:.5g}" if p.record is not None else "FAILED"
         bests = "  ".join(f"{k} {v:.5g}" for k, v in p.best.items())
-        print(f"[{p.done:>{width}}/{p.total}] {p.task_id}  {what}  best: {bests}  "
-              f"ETA {fmt_time(p.eta_s)}", file=file or sys.stderr, flush=True)
+        print(
+            f"[{p.done:>{width}}/{p.total}] {p.task_id}  {what}  best: {bests}  "
+            f"ETA {fmt_time(p.eta_s)}",
+            file=file or sys.stderr,
+            flush=True,
+        )
 
     return callback

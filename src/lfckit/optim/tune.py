@@ -171,8 +171,10 @@ class TuneResult:
         }
 
     def __repr__(self) -> str:
-        return (f"TuneResult(optimizer={self.optimizer!r}, J={self.fun:.6g}, nfev={self.nfev}, "
-                f"wall_time={self.wall_time:.3g} s, seed={self.seed!r})")
+        return (
+            f"TuneResult(optimizer={self.optimizer!r}, J={self.fun:.6g}, nfev={self.nfev}, "
+            f"wall_time={self.wall_time:.3g} s, seed={self.seed!r})"
+        )
 
 
 def _plain(v: Any) -> Any:
@@ -212,8 +214,9 @@ def _as_problem(obj: Case | TuningProblem | str | Path) -> TuningProblem:
         return TuningProblem.from_case(obj)
     if isinstance(obj, str | Path):
         return TuningProblem.from_case(load_case(obj))
-    raise ConfigError(f"expected a Case, a TuningProblem or a case file, got "
-                      f"{type(obj).__name__}", field="case")
+    raise ConfigError(
+        f"expected a Case, a TuningProblem or a case file, got {type(obj).__name__}", field="case"
+    )
 
 
 def _versions() -> dict[str, str]:
@@ -266,9 +269,18 @@ def tune(
     problem = _as_problem(case_or_problem)
     objective = _Objective(problem)
     t0 = time.perf_counter()
-    res = minimize(objective, problem.lower, problem.upper, optimizer, pop_size=pop,
-                   max_iter=iters, rng=seed, callback=callback, options=options,
-                   penalty=problem.penalty)
+    res = minimize(
+        objective,
+        problem.lower,
+        problem.upper,
+        optimizer,
+        pop_size=pop,
+        max_iter=iters,
+        rng=seed,
+        callback=callback,
+        options=options,
+        penalty=problem.penalty,
+    )
     wall = time.perf_counter() - t0
     x = np.asarray(res.x, dtype=float)
     per = problem.scenario_costs(x[None, :])[0]
@@ -285,8 +297,9 @@ def tune(
     return TuneResult(
         x=MappingProxyType(problem.as_dict(x)),
         fun=float(res.fun),
-        scenario_J=MappingProxyType({n: float(v) for n, v in
-                                     zip(problem.scenario_names, per, strict=True)}),
+        scenario_J=MappingProxyType(
+            {n: float(v) for n, v in zip(problem.scenario_names, per, strict=True)}
+        ),
         fun_check=fun_check,
         check_dt=check_dt,
         controller=MappingProxyType(ctrl),
@@ -342,6 +355,12 @@ def tune_run(task: RunTask) -> dict[str, Any]:
         name, J per scenario, the controller, wall time, lfckit version).
     """
     case = _apply_overrides(load_case(task.case), task.overrides)
-    res = tune(case, task.optimizer, seed=task.seed_sequence(), pop=task.pop, iters=task.iters,
-               options=task.options or None)
+    res = tune(
+        case,
+        task.optimizer,
+        seed=task.seed_sequence(),
+        pop=task.pop,
+        iters=task.iters,
+        options=task.options or None,
+    )
     return res.run_output()

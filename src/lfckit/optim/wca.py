@@ -72,8 +72,11 @@ def assign_streams(sr_costs: Any, first_stream_cost: float, n_raindrops: int) ->
     """
     c = np.asarray(sr_costs, dtype=np.float64)
     n_raindrops = check_int("n_raindrops", n_raindrops, minimum=c.size)
-    if c.ndim != 1 or c.size == 0 or not np.all(np.isfinite(c)) or not math.isfinite(
-        first_stream_cost
+    if (
+        c.ndim != 1
+        or c.size == 0
+        or not np.all(np.isfinite(c))
+        or not math.isfinite(first_stream_cost)
     ):
         raise ConfigError(f"need finite costs of the sea and rivers, got {c!r}", field="sr_costs")
     shifted = c - float(first_stream_cost)
@@ -181,16 +184,18 @@ class WCA(Optimizer):
     """
 
     name = "wca"
-    defaults = MappingProxyType({
-        "n_sr": 4,
-        "d_max": 1e-16,
-        "C": 2.0,
-        "evaporation_probability": 0.1,
-        "sea_raining": "uniform",
-        "mu": 0.1,
-        "step_random": "dimension",
-        "order": "batch",
-    })
+    defaults = MappingProxyType(
+        {
+            "n_sr": 4,
+            "d_max": 1e-16,
+            "C": 2.0,
+            "evaporation_probability": 0.1,
+            "sea_raining": "uniform",
+            "mu": 0.1,
+            "step_random": "dimension",
+            "order": "batch",
+        }
+    )
     min_pop_size = 2
 
     def _check_options(self, options: dict[str, Any]) -> dict[str, Any]:
@@ -205,17 +210,26 @@ class WCA(Optimizer):
         options["d_max"] = check_real("options.d_max", options["d_max"], low=0.0)
         options["C"] = check_real("options.C", options["C"], low=0.0, low_open=True)
         options["evaporation_probability"] = check_real(
-            "options.evaporation_probability", options["evaporation_probability"],
-            low=0.0, high=1.0)
+            "options.evaporation_probability", options["evaporation_probability"], low=0.0, high=1.0
+        )
         check_choice("options.sea_raining", options["sea_raining"], ("uniform", "normal"))
         options["mu"] = check_real("options.mu", options["mu"], low=0.0, low_open=True)
-        check_choice("options.step_random", options["step_random"],
-                     ("dimension", "move", "reference"))
+        check_choice(
+            "options.step_random", options["step_random"], ("dimension", "move", "reference")
+        )
         check_choice("options.order", options["order"], ("batch", "sequential"))
         return options
 
-    def __init__(self, lower: Any, upper: Any, *, pop_size: int = 50, max_iter: int = 50,
-                 rng: Any = None, **options: Any) -> None:
+    def __init__(
+        self,
+        lower: Any,
+        upper: Any,
+        *,
+        pop_size: int = 50,
+        max_iter: int = 50,
+        rng: Any = None,
+        **options: Any,
+    ) -> None:
         super().__init__(lower, upper, pop_size=pop_size, max_iter=max_iter, rng=rng, **options)
         o = self.options
         self._n_sr: int = o["n_sr"]
@@ -322,8 +336,9 @@ class WCA(Optimizer):
         return cand
 
     @staticmethod
-    def _swap(xa: np.ndarray, fa: np.ndarray, i: int, xb: np.ndarray, fb: np.ndarray,
-              j: int) -> None:
+    def _swap(
+        xa: np.ndarray, fa: np.ndarray, i: int, xb: np.ndarray, fb: np.ndarray, j: int
+    ) -> None:
         tmp = xa[i].copy()
         xa[i] = xb[j]
         xb[j] = tmp
@@ -408,7 +423,8 @@ class WCA(Optimizer):
                 xt[near] = self._uniform(near.size)
             else:
                 new = xs[0] + math.sqrt(self.options["mu"]) * self.rng.standard_normal(
-                    (near.size, self.dim))
+                    (near.size, self.dim)
+                )
                 xt[near] = np.clip(new, self.lower, self.upper)
             ft[near] = np.inf
             self._counts["sea_stream_evaporations"] += int(near.size)

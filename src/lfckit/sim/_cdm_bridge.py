@@ -17,8 +17,9 @@ from lfckit.system.spec import System
 __all__ = ["cdm_blocks", "design_cdm_controller", "paper_rows_design", "resolve_controller"]
 
 
-def paper_rows_design(num: np.ndarray, den: np.ndarray, tau: float, gamma: list[float],
-                      kb0: float) -> tuple[list[float], list[float]]:
+def paper_rows_design(
+    num: np.ndarray, den: np.ndarray, tau: float, gamma: list[float], kb0: float
+) -> tuple[list[float], list[float]]:
     """Ac, Bc of the paper's CDM-OPT design, without the design report (fast path for tuning).
 
     Solves exactly the rows s⁰, s¹, s³, s⁵, s⁶ of Ac·D + Bc·N = P_target(a0 = K_B0·N(0), τ, γ)
@@ -32,18 +33,18 @@ def paper_rows_design(num: np.ndarray, den: np.ndarray, tau: float, gamma: list[
         raise DesignError("the paper's CDM-OPT design needs deg D = 4, deg N <= 4, N(0) != 0")
     target = target_polynomial(float(kb0) * float(n[-1]), float(tau), gamma)[::-1]  # ascending
     if target.size != 7:
-        raise DesignError(f"the paper's CDM-OPT design needs 5 stability indices, got "
-                          f"{len(gamma)}")
+        raise DesignError(f"the paper's CDM-OPT design needs 5 stability indices, got {len(gamma)}")
     da, na = d[::-1], n[::-1]
 
     def shifted(p: np.ndarray, k: int) -> np.ndarray:
         out = np.zeros(7)
-        out[k:k + p.size] = p[: 7 - k]
+        out[k : k + p.size] = p[: 7 - k]
         return out
 
     # columns: a2, a1, b2, b1, b0 (ascending powers of s)
-    M = np.stack([shifted(da, 2), shifted(da, 1), shifted(na, 2), shifted(na, 1),
-                  shifted(na, 0)], axis=1)
+    M = np.stack(
+        [shifted(da, 2), shifted(da, 1), shifted(na, 2), shifted(na, 1), shifted(na, 0)], axis=1
+    )
     rows = list(PAPER_CDM_OPT_ROWS)
     try:
         a2, a1, b2, b1, b0 = np.linalg.solve(M[rows], target[rows])
@@ -97,13 +98,22 @@ def design_cdm_controller(system: System, ctrl: CDMController) -> CDMController:
                     f"{len(ctrl.gamma)}; hint: the standard choice is γ1 = 2.5, the others 2"
                 )
             a0 = kb0[i] * float(pp.num[-1])
-            d = cdm_design(pp.num, pp.den, deg_ac=m, deg_bc=m, integral=True, kb0=kb0[i],
-                           tau=ctrl.tau, gamma=ctrl.gamma, a0=a0)
+            d = cdm_design(
+                pp.num,
+                pp.den,
+                deg_ac=m,
+                deg_bc=m,
+                integral=True,
+                kb0=kb0[i],
+                tau=ctrl.tau,
+                gamma=ctrl.gamma,
+                a0=a0,
+            )
             ac, bc = [float(v) for v in d.ac], [float(v) for v in d.bc]
             # a high-order target spans hundreds of decades (a_k ~ τ^k / Π γ^(k−i)): the
             # square solve then returns noise, so the achieved polynomial is checked
             target = target_polynomial(a0, ctrl.tau, list(ctrl.gamma))
-            got = np.polyadd(np.polymul(ac, pp.den), np.polymul(bc, pp.num))[-target.size:]
+            got = np.polyadd(np.polymul(ac, pp.den), np.polymul(bc, pp.num))[-target.size :]
             err = float(np.max(np.abs(got - target) / np.abs(target)))
             if not err <= EXACT_RTOL:
                 span = np.log10(np.max(np.abs(target)) / np.min(np.abs(target)))
@@ -123,12 +133,17 @@ def design_cdm_controller(system: System, ctrl: CDMController) -> CDMController:
 
 @functools.lru_cache(maxsize=256)
 def _exact_degree_of(num: tuple[float, ...], den: tuple[float, ...]) -> int:
-    sq = [p for p, q in square_structures(np.array(num), np.array(den), integral=True,
-                                          kb0_fixed=True) if p == q]
+    sq = [
+        p
+        for p, q in square_structures(np.array(num), np.array(den), integral=True, kb0_fixed=True)
+        if p == q
+    ]
     if not sq:
-        raise DesignError("no square CDM structure deg Ac = deg Bc exists for this plant "
-                          "(N and D with a common factor?); give ac and bc, or use "
-                          "lfckit.cdm.cdm_design with mode='lstsq'")
+        raise DesignError(
+            "no square CDM structure deg Ac = deg Bc exists for this plant "
+            "(N and D with a common factor?); give ac and bc, or use "
+            "lfckit.cdm.cdm_design with mode='lstsq'"
+        )
     return sq[0]
 
 
@@ -163,7 +178,7 @@ def _plant(system: System, area: int) -> PlantPolynomials:
 
 def _lead_trim(p: np.ndarray) -> np.ndarray:
     nz = np.flatnonzero(p)
-    return p[nz[0]:] if nz.size else p[:0]
+    return p[nz[0] :] if nz.size else p[:0]
 
 
 def resolve_controller(system: System, ctrl: object) -> object:
@@ -195,8 +210,10 @@ def cdm_blocks(
         for c in controllers:
             b = _lead_trim(np.asarray(c.bc[i], float))
             if b.size > deg + 1:
-                raise DesignError(f"area {i + 1}: deg Bc = {b.size - 1} > deg Ac = {deg}; "
-                                  "the controller would not be proper")
+                raise DesignError(
+                    f"area {i + 1}: deg Bc = {b.size - 1} > deg Ac = {deg}; "
+                    "the controller would not be proper"
+                )
             bcs.append(np.concatenate([np.zeros(deg + 1 - b.size), b]))
         B_ = np.stack(bcs)
         lead = A_[:, :1]

@@ -32,16 +32,20 @@ from lfckit.control.spec import (
 from lfckit.errors import ConfigError, DesignError
 from lfckit.system.spec import System
 
-__all__ = ["CH_BACKLASH", "CH_DEADZONE", "CH_DELAY", "CH_FUZZY", "CH_SAT", "LinearCore",
-           "assemble"]
+__all__ = ["CH_BACKLASH", "CH_DEADZONE", "CH_DELAY", "CH_FUZZY", "CH_SAT", "LinearCore", "assemble"]
 
 CH_SAT = 0
 CH_DEADZONE = 1
 CH_BACKLASH = 2
 CH_FUZZY = 3
 CH_DELAY = 4
-CHANNEL_NAMES = {CH_SAT: "saturation", CH_DEADZONE: "deadzone", CH_BACKLASH: "backlash",
-                 CH_FUZZY: "fuzzy", CH_DELAY: "delay"}
+CHANNEL_NAMES = {
+    CH_SAT: "saturation",
+    CH_DEADZONE: "deadzone",
+    CH_BACKLASH: "backlash",
+    CH_FUZZY: "fuzzy",
+    CH_DELAY: "delay",
+}
 _N_INPUTS = {CH_SAT: 1, CH_DEADZONE: 1, CH_BACKLASH: 1, CH_FUZZY: 2, CH_DELAY: 1}
 
 Key = tuple[str, int]
@@ -205,9 +209,12 @@ def _arr(values: Sequence[float]) -> np.ndarray:
 
 def _unit_key(u: object) -> tuple:
     blocks = u.blocks()  # type: ignore[attr-defined]
-    return (u.type, u.grc.on if u.grc else None,  # type: ignore[attr-defined]
-            u.gdb.model if u.gdb else None,  # type: ignore[attr-defined]
-            tuple(b[1] == 0.0 for b in blocks))
+    return (
+        u.type,
+        u.grc.on if u.grc else None,  # type: ignore[attr-defined]
+        u.gdb.model if u.gdb else None,  # type: ignore[attr-defined]
+        tuple(b[1] == 0.0 for b in blocks),
+    )
 
 
 def _structure_key(system: System, ctrl: object) -> tuple:
@@ -225,8 +232,15 @@ def _structure_key(system: System, ctrl: object) -> tuple:
     if isinstance(ctrl, CDMController):
         ck += (tuple(len(a) for a in (ctrl.ac or [])), tuple(len(b) for b in (ctrl.bc or [])))
     if isinstance(ctrl, FuzzyPIPDController):
-        ck += (ctrl.derivative, ctrl.n_mf, str(ctrl.rule_table), ctrl.and_op, ctrl.implication,
-               ctrl.aggregation, ctrl.defuzz)
+        ck += (
+            ctrl.derivative,
+            ctrl.n_mf,
+            str(ctrl.rule_table),
+            ctrl.and_op,
+            ctrl.implication,
+            ctrl.aggregation,
+            ctrl.defuzz,
+        )
     lim = ctrl.limits(system.n_areas)  # type: ignore[attr-defined]
     ck += (lim is not None,)
     return (areas, tls, ck)
@@ -292,8 +306,13 @@ def assemble(
 
     multi = [a.units is not None for a in sys0.areas]
     D, M, B = (area_param(k) for k in ("D", "M", "B"))
-    R, Tg, Tt = ([_arr([getattr(s.areas[i], k) for s in systems]) if not multi[i] else None
-                  for i in range(na)] for k in ("R", "Tg", "Tt"))
+    R, Tg, Tt = (
+        [
+            _arr([getattr(s.areas[i], k) for s in systems]) if not multi[i] else None
+            for i in range(na)
+        ]
+        for k in ("R", "Tg", "Tt")
+    )
 
     # --- states of the plant -------------------------------------------------------------
     df = [bld.state(f"df{i + 1}")[1] for i in range(na)]
@@ -403,8 +422,10 @@ def assemble(
     if outputs is not None:
         unknown = [o for o in outputs if o not in bld.outputs]
         if unknown:
-            raise ConfigError(f"unknown signal(s) {', '.join(unknown)}; signals are "
-                              f"{', '.join(bld.outputs)}", field="signals")
+            raise ConfigError(
+                f"unknown signal(s) {', '.join(unknown)}; signals are {', '.join(bld.outputs)}",
+                field="signals",
+            )
         bld.outputs = {o: bld.outputs[o] for o in outputs}
 
     rule_table, fuzzy_mode = _fuzzy_args(ctrl0)
@@ -412,7 +433,11 @@ def assemble(
 
 
 def _units(
-    bld: _Builder, systems: Sequence[System], i: int, u: Expr, df: Expr,
+    bld: _Builder,
+    systems: Sequence[System],
+    i: int,
+    u: Expr,
+    df: Expr,
     unit_out: dict[str, Expr],
 ) -> tuple[Expr, Expr]:
     """Build the units of area ``i`` (0-based); return (ΔPm of the area, Σ governor outputs)."""
@@ -590,18 +615,29 @@ def _finish(bld: _Builder, rule_table: np.ndarray, fuzzy_mode: int) -> LinearCor
     names = tuple(bld.outputs)
     Sy = rows([bld.outputs[n] for n in names])
     return LinearCore(
-        A=A, Bv=Bv, Bw=Bw, Sz=Sz, Sy=Sy, ch_kind=ch_kind, ch_zrow=ch_zrow,
-        ch_par=np.ascontiguousarray(ch_par), ch_order=order,
-        ch_names=tuple(c.name for c in bld.channels), state_names=tuple(bld.state_names),
-        w_names=tuple(bld.w_names), output_names=names,
-        rule_table=np.ascontiguousarray(rule_table, dtype=np.int64), fuzzy_mode=int(fuzzy_mode),
+        A=A,
+        Bv=Bv,
+        Bw=Bw,
+        Sz=Sz,
+        Sy=Sy,
+        ch_kind=ch_kind,
+        ch_zrow=ch_zrow,
+        ch_par=np.ascontiguousarray(ch_par),
+        ch_order=order,
+        ch_names=tuple(c.name for c in bld.channels),
+        state_names=tuple(bld.state_names),
+        w_names=tuple(bld.w_names),
+        output_names=names,
+        rule_table=np.ascontiguousarray(rule_table, dtype=np.int64),
+        fuzzy_mode=int(fuzzy_mode),
     )
 
 
 def _channel_order(bld: _Builder) -> np.ndarray:
     nv = len(bld.channels)
-    deps = [set().union(*(e.v_keys() for e in ch.inputs)) if ch.inputs else set()
-            for ch in bld.channels]
+    deps = [
+        set().union(*(e.v_keys() for e in ch.inputs)) if ch.inputs else set() for ch in bld.channels
+    ]
     order: list[int] = []
     state = [0] * nv  # 0 new, 1 visiting, 2 done
 

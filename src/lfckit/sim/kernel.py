@@ -62,9 +62,31 @@ def _row(r, ptr, idx, val, s, out):
 
 
 @njit(cache=True)
-def _channels(s, nx, nw, z_ptr, z_idx, z_val, ch_kind, ch_zrow, ch_par, ch_order, ch_slope,
-              bl_mem, commit, rule_table, fuzzy_mode, active, dt, zb, zb2, dl_bp, dl_bm, step,
-              zkeep):
+def _channels(
+    s,
+    nx,
+    nw,
+    z_ptr,
+    z_idx,
+    z_val,
+    ch_kind,
+    ch_zrow,
+    ch_par,
+    ch_order,
+    ch_slope,
+    bl_mem,
+    commit,
+    rule_table,
+    fuzzy_mode,
+    active,
+    dt,
+    zb,
+    zb2,
+    dl_bp,
+    dl_bm,
+    step,
+    zkeep,
+):
     """Evaluate every channel in order, writing the residual r = phi(z) − σ z into s[nx+nw+k]."""
     nm = s.shape[1]
     nv = ch_kind.shape[0]
@@ -250,8 +272,12 @@ def _accumulate(y0, y1, t0, h, k, win_k0, win_k1, band, integ, ymax, ymin, t_las
                     sc = h * aa / (aa + ab)
                     ln = h - sc
                     integ[wi, q, 2, m] += 0.5 * (sc * aa + ln * ab)
-                    integ[wi, q, 3, m] += (t0 * sc * aa / 2.0 + sc * sc * aa / 6.0
-                                           + (t0 + sc) * ln * ab / 2.0 + ab * ln * ln / 3.0)
+                    integ[wi, q, 3, m] += (
+                        t0 * sc * aa / 2.0
+                        + sc * sc * aa / 6.0
+                        + (t0 + sc) * ln * ab / 2.0
+                        + ab * ln * ln / 3.0
+                    )
                 if k == win_k0[wi]:
                     if a > ymax[wi, q, m]:
                         ymax[wi, q, m] = a
@@ -273,11 +299,48 @@ def _accumulate(y0, y1, t0, h, k, win_k0, win_k1, band, integ, ymax, ymin, t_las
 
 
 @njit(cache=True, nogil=True)
-def etd2_batch(phi_val, g1_val, g2_val, phi_ptr, phi_idx, g_ptr, g_idx,
-               z_ptr, z_idx, z_val, ch_kind, ch_zrow, ch_par, ch_order, ch_slope,
-               y_ptr, y_idx, y_val, w_plus, w_minus, scen, x0, dt, n_steps,
-               win_k0, win_k1, band, store_every, store, xmax, rule_table, fuzzy_mode,
-               integ, ymax, ymin, t_last, yfin, active, t_div, kink=1):
+def etd2_batch(
+    phi_val,
+    g1_val,
+    g2_val,
+    phi_ptr,
+    phi_idx,
+    g_ptr,
+    g_idx,
+    z_ptr,
+    z_idx,
+    z_val,
+    ch_kind,
+    ch_zrow,
+    ch_par,
+    ch_order,
+    ch_slope,
+    y_ptr,
+    y_idx,
+    y_val,
+    w_plus,
+    w_minus,
+    scen,
+    x0,
+    dt,
+    n_steps,
+    win_k0,
+    win_k1,
+    band,
+    store_every,
+    store,
+    xmax,
+    rule_table,
+    fuzzy_mode,
+    integ,
+    ymax,
+    ymin,
+    t_last,
+    yfin,
+    active,
+    t_div,
+    kink=1,
+):
     """Integrate a batch; see the module docstring. All outputs are written in place.
 
     Φ, Γ1, Γ2 (Γ over u = [v; w]) are stored by row over their structural non-zeros (the
@@ -344,8 +407,31 @@ def etd2_batch(phi_val, g1_val, g2_val, phi_ptr, phi_idx, g_ptr, g_idx,
         if ch_kind[k] == CH_BACKLASH:
             for m in range(nm):
                 bl_mem[k, m] = 0.0
-    _channels(s, nx, nw, z_ptr, z_idx, z_val, ch_kind, ch_zrow, ch_par, ch_order, ch_slope,
-              bl_mem, True, rule_table, fuzzy_mode, active, 0.0, zb, zb2, dl_bp, dl_bm, 0, zc)
+    _channels(
+        s,
+        nx,
+        nw,
+        z_ptr,
+        z_idx,
+        z_val,
+        ch_kind,
+        ch_zrow,
+        ch_par,
+        ch_order,
+        ch_slope,
+        bl_mem,
+        True,
+        rule_table,
+        fuzzy_mode,
+        active,
+        0.0,
+        zb,
+        zb2,
+        dl_bp,
+        dl_bm,
+        0,
+        zc,
+    )
     _outputs(s, y_ptr, y_idx, y_val, y0)
     n_store = store.shape[0]
     if store_every > 0 and n_store > 0:
@@ -372,9 +458,31 @@ def etd2_batch(phi_val, g1_val, g2_val, phi_ptr, phi_idx, g_ptr, g_idx,
                 for m in range(nm):
                     sa[i, m] += g1_val[p, m] * un[j, m]
         _load_w(sa, nx, w_minus, scen, k + 1)
-        _channels(sa, nx, nw, z_ptr, z_idx, z_val, ch_kind, ch_zrow, ch_par, ch_order, ch_slope,
-                  bl_mem, False, rule_table, fuzzy_mode, active, dt, zb, zb2, dl_bp, dl_bm, k + 1,
-                  zp)
+        _channels(
+            sa,
+            nx,
+            nw,
+            z_ptr,
+            z_idx,
+            z_val,
+            ch_kind,
+            ch_zrow,
+            ch_par,
+            ch_order,
+            ch_slope,
+            bl_mem,
+            False,
+            rule_table,
+            fuzzy_mode,
+            active,
+            dt,
+            zb,
+            zb2,
+            dl_bp,
+            dl_bm,
+            k + 1,
+            zp,
+        )
         # corrector x_{n+1} = a + G2 (u_a - u_n)
         for i in range(nx):
             for p in range(g_ptr[i], g_ptr[i + 1]):
@@ -398,9 +506,31 @@ def etd2_batch(phi_val, g1_val, g2_val, phi_ptr, phi_idx, g_ptr, g_idx,
             for m in range(nm):
                 s[i, m] = 0.0 if dead[m] else sa[i, m]
         _load_w(s, nx, w_plus, scen, k + 1)
-        _channels(s, nx, nw, z_ptr, z_idx, z_val, ch_kind, ch_zrow, ch_par, ch_order, ch_slope,
-                  bl_mem, True, rule_table, fuzzy_mode, active, dt, zb, zb2, dl_bp, dl_bm, k + 1,
-                  zc)
+        _channels(
+            s,
+            nx,
+            nw,
+            z_ptr,
+            z_idx,
+            z_val,
+            ch_kind,
+            ch_zrow,
+            ch_par,
+            ch_order,
+            ch_slope,
+            bl_mem,
+            True,
+            rule_table,
+            fuzzy_mode,
+            active,
+            dt,
+            zb,
+            zb2,
+            dl_bp,
+            dl_bm,
+            k + 1,
+            zc,
+        )
         _outputs(s, y_ptr, y_idx, y_val, y1)
         _accumulate(y0, y1, t0, dt, k, win_k0, win_k1, band, integ, ymax, ymin, t_last, yfin)
         if store_every > 0 and (k + 1) % store_every == 0:

@@ -15,9 +15,20 @@ from lfckit.sim.plan import channel_slopes, delay_steps, discretize, split_chann
 __all__ = ["etd2_numpy"]
 
 
-def _channels(core: LinearCore, Sz: np.ndarray, sl: np.ndarray, s: np.ndarray, nx: int,
-              nw: int, mem: np.ndarray, commit: bool, hist: dict | None = None,
-              step: int = 0, dt: float = 1.0, zs: dict | None = None) -> None:
+def _channels(
+    core: LinearCore,
+    Sz: np.ndarray,
+    sl: np.ndarray,
+    s: np.ndarray,
+    nx: int,
+    nw: int,
+    mem: np.ndarray,
+    commit: bool,
+    hist: dict | None = None,
+    step: int = 0,
+    dt: float = 1.0,
+    zs: dict | None = None,
+) -> None:
     from lfckit.control._fuzzy_kernel import fuzzy_infer
 
     for k in core.ch_order:
@@ -81,9 +92,15 @@ def _kink(core: LinearCore, G1: np.ndarray, zc: dict, zp: dict) -> np.ndarray:
     return out
 
 
-def etd2_numpy(core: LinearCore, w_plus: np.ndarray, w_minus: np.ndarray, dt: float,
-               n_steps: int, slopes: dict[int, float] | None = None,
-               kink: bool = True) -> np.ndarray:
+def etd2_numpy(
+    core: LinearCore,
+    w_plus: np.ndarray,
+    w_minus: np.ndarray,
+    dt: float,
+    n_steps: int,
+    slopes: dict[int, float] | None = None,
+    kink: bool = True,
+) -> np.ndarray:
     """Integrate and return the outputs ``y`` at every grid point, shape (n_steps+1, M, ny).
 
     ``w_plus``/``w_minus`` have shape (n_steps + 1, nw) and are shared by all members.
@@ -97,25 +114,25 @@ def etd2_numpy(core: LinearCore, w_plus: np.ndarray, w_minus: np.ndarray, dt: fl
     Phi, G1, G2 = discretize(A, Bu, dt)
     s = np.zeros((m, nx + nw + nv))
     mem = np.zeros((max(nv, 1), m))
-    s[:, nx:nx + nw] = w_plus[0]
+    s[:, nx : nx + nw] = w_plus[0]
     hist: dict = {}
     zc: dict = {}
     zp: dict = {}
     _channels(core, Sz, sl, s, nx, nw, mem, True, hist, 0, dt, zc)
     ys = [np.einsum("myc,mc->my", Sy, s)]
     for k in range(n_steps):
-        un = np.concatenate([s[:, nx + nw:], s[:, nx:nx + nw]], axis=1)
+        un = np.concatenate([s[:, nx + nw :], s[:, nx : nx + nw]], axis=1)
         a = np.einsum("mij,mj->mi", Phi, s[:, :nx]) + np.einsum("mij,mj->mi", G1, un)
         sa = s.copy()
         sa[:, :nx] = a
-        sa[:, nx:nx + nw] = w_minus[k + 1]
+        sa[:, nx : nx + nw] = w_minus[k + 1]
         _channels(core, Sz, sl, sa, nx, nw, mem, False, hist, k + 1, dt, zp)
-        ua = np.concatenate([sa[:, nx + nw:], sa[:, nx:nx + nw]], axis=1)
+        ua = np.concatenate([sa[:, nx + nw :], sa[:, nx : nx + nw]], axis=1)
         s = sa.copy()
         s[:, :nx] = a + np.einsum("mij,mj->mi", G2, ua - un)
         if kink:
             s[:, :nx] += _kink(core, G1, zc, zp)
-        s[:, nx:nx + nw] = w_plus[k + 1]
+        s[:, nx : nx + nw] = w_plus[k + 1]
         _channels(core, Sz, sl, s, nx, nw, mem, True, hist, k + 1, dt, zc)
         ys.append(np.einsum("myc,mc->my", Sy, s))
     return np.array(ys)

@@ -9,12 +9,18 @@ from scipy.linalg import expm
 
 from lfckit.sim.assemble import CH_BACKLASH, CH_DEADZONE, CH_DELAY, CH_FUZZY, CH_SAT, LinearCore
 
-__all__ = ["DEFAULT_SLOPES", "Plan", "coupling_strength", "delay_steps", "discretize",
-           "make_plan", "split_channels"]
+__all__ = [
+    "DEFAULT_SLOPES",
+    "Plan",
+    "coupling_strength",
+    "delay_steps",
+    "discretize",
+    "make_plan",
+    "split_channels",
+]
 
 #: nominal slope σ of each channel kind folded into the exactly-integrated linear part
-DEFAULT_SLOPES = {CH_SAT: 1.0, CH_DEADZONE: 1.0, CH_BACKLASH: 1.0, CH_FUZZY: 0.0,
-                  CH_DELAY: 0.0}
+DEFAULT_SLOPES = {CH_SAT: 1.0, CH_DEADZONE: 1.0, CH_BACKLASH: 1.0, CH_FUZZY: 0.0, CH_DELAY: 0.0}
 
 
 def delay_steps(tau: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
@@ -146,8 +152,14 @@ def partition_core(core: LinearCore, blocks: np.ndarray) -> LinearCore:
     n_in = np.diff(np.append(core.ch_zrow, core.Sz.shape[1]))
     for _ in range(nv):  # channels that only feed other channels inherit their block
         for k in np.flatnonzero(ch_block < 0):
-            users = [j for j in range(nv) if ch_block[j] >= 0 and np.any(
-                core.Sz[:, core.ch_zrow[j]:core.ch_zrow[j] + n_in[j], nx + nw + k] != 0)]
+            users = [
+                j
+                for j in range(nv)
+                if ch_block[j] >= 0
+                and np.any(
+                    core.Sz[:, core.ch_zrow[j] : core.ch_zrow[j] + n_in[j], nx + nw + k] != 0
+                )
+            ]
             if users:
                 bs = np.unique(ch_block[users])
                 if bs.size > 1:
@@ -155,7 +167,7 @@ def partition_core(core: LinearCore, blocks: np.ndarray) -> LinearCore:
                 ch_block[k] = bs[0]
     row_block = np.full(core.Sz.shape[1], -1, dtype=np.int64)
     for k in range(nv):
-        row_block[core.ch_zrow[k]:core.ch_zrow[k] + n_in[k]] = ch_block[k]
+        row_block[core.ch_zrow[k] : core.ch_zrow[k] + n_in[k]] = ch_block[k]
     z_cross = (row_block[:, None] >= 0) & (row_block[:, None] != blocks[None, :])  # (nz, nx)
     z_off = core.Sz[:, :, :nx] * z_cross[None]
     src = np.flatnonzero(np.any(a_off != 0, axis=(0, 1)) | np.any(z_off != 0, axis=(0, 1)))
@@ -285,8 +297,11 @@ class Plan:
 
     def finite_members(self) -> np.ndarray:
         """Members whose discretisation is finite everywhere (bool, shape (M,))."""
-        return (np.isfinite(self.phi_val).all(axis=0) & np.isfinite(self.g1_val).all(axis=0)
-                & np.isfinite(self.g2_val).all(axis=0))
+        return (
+            np.isfinite(self.phi_val).all(axis=0)
+            & np.isfinite(self.g1_val).all(axis=0)
+            & np.isfinite(self.g2_val).all(axis=0)
+        )
 
     def zero_members(self, bad: np.ndarray) -> None:
         """Zero Φ, Γ1, Γ2 of the members ``bad`` (in place; the arrays stay contiguous)."""
@@ -324,11 +339,26 @@ def make_plan(core: LinearCore, dt: float, slopes: dict[int, float] | None = Non
     # Γ1 and Γ2 share one pattern: the union of their non-zeros
     g_ptr, g_idx = _pattern((G1 != 0) | (G2 != 0))
     return Plan(
-        phi_ptr=phi_ptr, phi_idx=phi_idx, g_ptr=g_ptr, g_idx=g_idx, nu=Bu.shape[2],
-        phi_val=_gather(Phi, phi_ptr, phi_idx), g1_val=_gather(G1, g_ptr, g_idx),
+        phi_ptr=phi_ptr,
+        phi_idx=phi_idx,
+        g_ptr=g_ptr,
+        g_idx=g_idx,
+        nu=Bu.shape[2],
+        phi_val=_gather(Phi, phi_ptr, phi_idx),
+        g1_val=_gather(G1, g_ptr, g_idx),
         g2_val=_gather(G2, g_ptr, g_idx),
-        z_ptr=z_ptr, z_idx=z_idx, z_val=z_val, y_ptr=y_ptr, y_idx=y_idx, y_val=y_val,
-        ch_kind=core.ch_kind, ch_zrow=core.ch_zrow, ch_par=inner(_kernel_par(core, dt)),
-        ch_order=core.ch_order, ch_slope=sl, rule_table=core.rule_table,
-        fuzzy_mode=core.fuzzy_mode, dt=dt,
+        z_ptr=z_ptr,
+        z_idx=z_idx,
+        z_val=z_val,
+        y_ptr=y_ptr,
+        y_idx=y_idx,
+        y_val=y_val,
+        ch_kind=core.ch_kind,
+        ch_zrow=core.ch_zrow,
+        ch_par=inner(_kernel_par(core, dt)),
+        ch_order=core.ch_order,
+        ch_slope=sl,
+        rule_table=core.rule_table,
+        fuzzy_mode=core.fuzzy_mode,
+        dt=dt,
     )

@@ -82,8 +82,9 @@ class SimulationResult:
         q = self._sig(signal)
         if not self.success:
             nan = math.inf
-            return {k: nan for k in (*INDEX_NAMES, "settling_time", "overshoot", "undershoot",
-                                     "final")}
+            return {
+                k: nan for k in (*INDEX_NAMES, "settling_time", "overshoot", "undershoot", "final")
+            }
         out = {k: float(self.integrals[window, q, i]) for i, k in enumerate(INDEX_NAMES)}
         t_end = self.windows[window][1]
         tl = float(self.t_last_outside[window, q])

@@ -288,11 +288,14 @@ class SolarPower(BaseModel):
     @model_validator(mode="after")
     def _check(self) -> Self:
         if self.depth_min > self.depth_max:
-            raise ValueError(f"depth_min ({self.depth_min}) must not exceed depth_max "
-                             f"({self.depth_max})")
+            raise ValueError(
+                f"depth_min ({self.depth_min}) must not exceed depth_max ({self.depth_max})"
+            )
         if self.duration_min > self.duration_max:
-            raise ValueError(f"duration_min ({self.duration_min}) must not exceed duration_max "
-                             f"({self.duration_max})")
+            raise ValueError(
+                f"duration_min ({self.duration_min}) must not exceed duration_max "
+                f"({self.duration_max})"
+            )
         return self
 
 
@@ -309,12 +312,16 @@ def renewable_profile(spec: WindPower | SolarPower, t: np.ndarray, t_end: float)
     tau = t - spec.at
     if isinstance(spec, WindPower):
         if span / spec.sample > 2_000_000:
-            raise ConfigError(f"sample = {spec.sample:g} s gives more than 2e6 noise samples "
-                              f"over {span:g} s; use a larger sample time",
-                              field="scenario.loads.sample")
+            raise ConfigError(
+                f"sample = {spec.sample:g} s gives more than 2e6 noise samples "
+                f"over {span:g} s; use a larger sample time",
+                field="scenario.loads.sample",
+            )
         if spec.gust_rate * span > 10_000:
-            raise ConfigError(f"gust_rate = {spec.gust_rate:g} /s gives more than 10,000 gusts",
-                              field="scenario.loads.gust_rate")
+            raise ConfigError(
+                f"gust_rate = {spec.gust_rate:g} /s gives more than 10,000 gusts",
+                field="scenario.loads.gust_rate",
+            )
         n_s = math.ceil(span / spec.sample) + 2
         a = math.exp(-spec.sample / spec.T)
         xi = rng.standard_normal(n_s)
@@ -333,8 +340,10 @@ def renewable_profile(spec: WindPower | SolarPower, t: np.ndarray, t_end: float)
             p = np.clip(p, 0.0, spec.p_max)
     else:
         if spec.cloud_rate * span > 10_000:
-            raise ConfigError(f"cloud_rate = {spec.cloud_rate:g} /s gives more than 10,000 "
-                              "clouds", field="scenario.loads.cloud_rate")
+            raise ConfigError(
+                f"cloud_rate = {spec.cloud_rate:g} /s gives more than 10,000 clouds",
+                field="scenario.loads.cloud_rate",
+            )
         n_c = int(rng.poisson(spec.cloud_rate * span)) if spec.cloud_rate > 0 else 0
         t_c = np.sort(rng.uniform(0.0, span, n_c))
         depth = rng.uniform(spec.depth_min, spec.depth_max, n_c)
@@ -349,15 +358,16 @@ def renewable_profile(spec: WindPower | SolarPower, t: np.ndarray, t_end: float)
     return np.where((tau >= 0) & (t < end), p, 0.0)
 
 
-LoadSpec = Annotated[LoadStep | LoadSine | LoadRandom | LoadSeries | WindPower | SolarPower,
-                     Field(discriminator="type")]
+LoadSpec = Annotated[
+    LoadStep | LoadSine | LoadRandom | LoadSeries | WindPower | SolarPower,
+    Field(discriminator="type"),
+]
 
 AREA_PARAMS = ("D", "M", "R", "B", "Tg", "Tt")
 
 
 #: parameters of the units (``unit = j`` selects one unit of a multi-unit area)
-UNIT_PARAMS = ("R", "Tg", "Tt", "Kr", "Tr", "Rt", "Tw", "X", "Y", "b", "c", "T_F", "T_CR",
-               "T_CD")
+UNIT_PARAMS = ("R", "Tg", "Tt", "Kr", "Tr", "Rt", "Tw", "X", "Y", "b", "c", "T_F", "T_CR", "T_CD")
 
 
 class ParameterChange(BaseModel):
@@ -382,8 +392,25 @@ class ParameterChange(BaseModel):
     """
 
     model_config = _FROZEN
-    param: Literal["D", "M", "B", "R", "Tg", "Tt", "Kr", "Tr", "Rt", "Tw", "X", "Y", "b", "c",
-                   "T_F", "T_CR", "T_CD"]
+    param: Literal[
+        "D",
+        "M",
+        "B",
+        "R",
+        "Tg",
+        "Tt",
+        "Kr",
+        "Tr",
+        "Rt",
+        "Tw",
+        "X",
+        "Y",
+        "b",
+        "c",
+        "T_F",
+        "T_CR",
+        "T_CD",
+    ]
     area: AreaNo | None = None
     unit: AreaNo | None = None
     scale: Positive | None = None
@@ -394,8 +421,9 @@ class ParameterChange(BaseModel):
         if (self.scale is None) == (self.set is None):
             raise ValueError("a parameter change needs exactly one of 'scale' or 'set'")
         if self.unit is not None and self.param not in UNIT_PARAMS:
-            raise ValueError(f"'{self.param}' is a parameter of the area, not of a unit; "
-                             "remove 'unit'")
+            raise ValueError(
+                f"'{self.param}' is a parameter of the area, not of a unit; remove 'unit'"
+            )
         return self
 
 
@@ -483,7 +511,8 @@ def load_grid(
                 raise ConfigError(
                     f"hold = {ld.hold:g} s is shorter than the time step dt = {scenario.dt:g} s; "
                     "the load would change between grid points unseen",
-                    field=f"scenario.loads[{k + 1}].hold")
+                    field=f"scenario.loads[{k + 1}].hold",
+                )
             end = ld.until if ld.until is not None else scenario.t_end + ld.hold
             n_hold = max(1, math.ceil((end - ld.at) / ld.hold - 1e-9))
             vals = np.random.default_rng(ld.seed).uniform(ld.low, ld.high, n_hold)

@@ -103,8 +103,9 @@ def apply_changes(system: System, scenario: Scenario) -> System:
                     )
                 old = getattr(area, ch.param, None)
                 if old is None:
-                    raise ConfigError(f"area {a} has no parameter '{ch.param}'",
-                                      field=f"{where}.param")
+                    raise ConfigError(
+                        f"area {a} has no parameter '{ch.param}'", field=f"{where}.param"
+                    )
                 new = old * ch.scale if ch.scale is not None else ch.set
                 system = system.with_area(a, **{ch.param: new})
                 continue
@@ -115,17 +116,23 @@ def apply_changes(system: System, scenario: Scenario) -> System:
 def _change_units(system: System, a: int, ch: Any, where: str) -> System:
     units = list(system.areas[a - 1].units or [])
     if ch.unit is not None and ch.unit > len(units):
-        raise ConfigError(f"area {a} has {len(units)} unit(s), got unit = {ch.unit}",
-                          field=f"{where}.unit")
-    picked = [ch.unit - 1] if ch.unit is not None else [
-        j for j, u in enumerate(units) if ch.param in type(u).model_fields]
+        raise ConfigError(
+            f"area {a} has {len(units)} unit(s), got unit = {ch.unit}", field=f"{where}.unit"
+        )
+    picked = (
+        [ch.unit - 1]
+        if ch.unit is not None
+        else [j for j, u in enumerate(units) if ch.param in type(u).model_fields]
+    )
     if not picked or ch.param not in type(units[picked[0]]).model_fields:
         u = units[picked[0]] if picked else None
         has = ", ".join(sorted({u.type for u in units}))
         raise ConfigError(
-            (f"unit {ch.unit} of area {a} ({u.type}) has no parameter '{ch.param}'"
-             if u is not None else
-             f"no unit of area {a} ({has}) has the parameter '{ch.param}'"),
+            (
+                f"unit {ch.unit} of area {a} ({u.type}) has no parameter '{ch.param}'"
+                if u is not None
+                else f"no unit of area {a} ({has}) has the parameter '{ch.param}'"
+            ),
             field=f"{where}.param",
         )
     for j in picked:
@@ -134,8 +141,10 @@ def _change_units(system: System, a: int, ch: Any, where: str) -> System:
         try:
             units[j] = type(units[j]).model_validate({**units[j].model_dump(), ch.param: new})
         except ValueError as exc:  # pydantic's ValidationError is a ValueError
-            raise ConfigError(f"area {a}, unit {j + 1}: {ch.param} = {new:g} is not valid: "
-                              f"{exc}", field=f"{where}.param") from None
+            raise ConfigError(
+                f"area {a}, unit {j + 1}: {ch.param} = {new:g} is not valid: {exc}",
+                field=f"{where}.param",
+            ) from None
     return system.with_area(a, units=units)
 
 
@@ -216,17 +225,37 @@ def simulate_members(
         groups.setdefault(key, _Batch()).idx.append(i)
     results: list[SimulationResult | None] = [None] * len(members)
     for batch in groups.values():
-        res = _run_batch([members[i] for i in batch.idx], [systems[i] for i in batch.idx],
-                         [ctrls[i] for i in batch.idx],
-                         windows, settling_band, store, decimate, xmax, signals, slopes,
-                         partition)
+        res = _run_batch(
+            [members[i] for i in batch.idx],
+            [systems[i] for i in batch.idx],
+            [ctrls[i] for i in batch.idx],
+            windows,
+            settling_band,
+            store,
+            decimate,
+            xmax,
+            signals,
+            slopes,
+            partition,
+        )
         for i, r in zip(batch.idx, res, strict=True):
             results[i] = r
     return results  # type: ignore[return-value]
 
 
-def _run_batch(members, systems, ctrls, windows, settling_band, store, decimate, xmax, signals,
-               slopes, partition):
+def _run_batch(
+    members,
+    systems,
+    ctrls,
+    windows,
+    settling_band,
+    store,
+    decimate,
+    xmax,
+    signals,
+    slopes,
+    partition,
+):
     t_start = time.perf_counter()
     sc0: Scenario = members[0].scenario
     dt, n_steps = sc0.dt, sc0.n_steps
@@ -254,13 +283,15 @@ def _run_batch(members, systems, ctrls, windows, settling_band, store, decimate,
     win_k1 = np.zeros(len(windows), dtype=np.int64)
     for w, (a, b) in enumerate(windows):
         if not (0 <= a < b) or not math.isfinite(b):
-            raise ConfigError(f"window [{a}, {b}] must satisfy 0 <= t0 < t1",
-                              field="metrics.window")
+            raise ConfigError(
+                f"window [{a}, {b}] must satisfy 0 <= t0 < t1", field="metrics.window"
+            )
         win_k0[w] = round(a / dt)
         win_k1[w] = min(round(b / dt), n_steps)
         if win_k1[w] <= win_k0[w]:
-            raise ConfigError(f"window [{a}, {b}] lies outside the horizon 0..{t_end} s",
-                              field="metrics.window")
+            raise ConfigError(
+                f"window [{a}, {b}] lies outside the horizon 0..{t_end} s", field="metrics.window"
+            )
     names = core.output_names
     ny = len(names)
     if isinstance(settling_band, dict):
@@ -283,8 +314,11 @@ def _run_batch(members, systems, ctrls, windows, settling_band, store, decimate,
     blocks = state_blocks(core)
     n_blocks = np.unique(blocks).size
     if partition == "auto":
-        partition = (n_blocks >= PARTITION_MIN_AREAS and core.nx >= PARTITION_MIN_STATES
-                     and coupling_strength(core, blocks, dt) <= PARTITION_MAX_COUPLING)
+        partition = (
+            n_blocks >= PARTITION_MIN_AREAS
+            and core.nx >= PARTITION_MIN_STATES
+            and coupling_strength(core, blocks, dt) <= PARTITION_MAX_COUPLING
+        )
     kcore = partition_core(core, blocks) if partition and n_blocks > 1 else core
     nv_k = kcore.ch_kind.shape[0]
     threads = kernel_threads()
@@ -300,10 +334,14 @@ def _run_batch(members, systems, ctrls, windows, settling_band, store, decimate,
             plan.zero_members(bad)
         k = len(members_idx)
         out = dict(
-            store=np.zeros((n_store, ny, k)), integ=np.zeros((nwin, ny, 4, k)),
-            ymax=np.full((nwin, ny, k), -np.inf), ymin=np.full((nwin, ny, k), np.inf),
-            t_last=np.full((nwin, ny, k), -1.0), yfin=np.zeros((nwin, ny, k)),
-            active=np.zeros((nv_k, k)), t_div=np.full(k, np.inf),
+            store=np.zeros((n_store, ny, k)),
+            integ=np.zeros((nwin, ny, 4, k)),
+            ymax=np.full((nwin, ny, k), -np.inf),
+            ymin=np.full((nwin, ny, k), np.inf),
+            t_last=np.full((nwin, ny, k), -1.0),
+            yfin=np.zeros((nwin, ny, k)),
+            active=np.zeros((nv_k, k)),
+            t_div=np.full(k, np.inf),
         )
         # Members are integrated in chunks of at most CHUNK: each chunk's matrices and states
         # stay in the L1/L2 cache for the whole time loop, and its member loops vectorise.
@@ -311,22 +349,56 @@ def _run_batch(members, systems, ctrls, windows, settling_band, store, decimate,
         size = CHUNK
 
         def one(c0):
-            sel = members_idx[c0:c0 + size]
+            sel = members_idx[c0 : c0 + size]
 
             def ch(a, sel=sel):
                 return np.ascontiguousarray(a[..., sel])
 
             o = {key: ch(v, np.arange(c0, c0 + len(sel))) for key, v in out.items()}
-            etd2_batch(ch(plan.phi_val), ch(plan.g1_val), ch(plan.g2_val), plan.phi_ptr,
-                       plan.phi_idx, plan.g_ptr, plan.g_idx, plan.z_ptr, plan.z_idx,
-                       ch(plan.z_val), plan.ch_kind, plan.ch_zrow, ch(plan.ch_par),
-                       plan.ch_order, plan.ch_slope, plan.y_ptr, plan.y_idx, ch(plan.y_val),
-                       w_plus, w_minus, scen[sel].copy(), ch(x0), dt, n_steps, win_k0,
-                       win_k1, band, decimate if store else 0, o["store"], float(xmax),
-                       plan.rule_table, plan.fuzzy_mode, o["integ"], o["ymax"], o["ymin"],
-                       o["t_last"], o["yfin"], o["active"], o["t_div"], KINK_TERMS)
+            etd2_batch(
+                ch(plan.phi_val),
+                ch(plan.g1_val),
+                ch(plan.g2_val),
+                plan.phi_ptr,
+                plan.phi_idx,
+                plan.g_ptr,
+                plan.g_idx,
+                plan.z_ptr,
+                plan.z_idx,
+                ch(plan.z_val),
+                plan.ch_kind,
+                plan.ch_zrow,
+                ch(plan.ch_par),
+                plan.ch_order,
+                plan.ch_slope,
+                plan.y_ptr,
+                plan.y_idx,
+                ch(plan.y_val),
+                w_plus,
+                w_minus,
+                scen[sel].copy(),
+                ch(x0),
+                dt,
+                n_steps,
+                win_k0,
+                win_k1,
+                band,
+                decimate if store else 0,
+                o["store"],
+                float(xmax),
+                plan.rule_table,
+                plan.fuzzy_mode,
+                o["integ"],
+                o["ymax"],
+                o["ymin"],
+                o["t_last"],
+                o["yfin"],
+                o["active"],
+                o["t_div"],
+                KINK_TERMS,
+            )
             for key, v in o.items():
-                out[key][..., c0:c0 + len(sel)] = v
+                out[key][..., c0 : c0 + len(sel)] = v
 
         starts = range(0, k, size)
         if threads > 1 and len(starts) > 1:

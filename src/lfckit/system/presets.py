@@ -75,8 +75,9 @@ def _paper_linear() -> System:
     return paper_two_area(grc=None, gdb=None)
 
 
-def classic_two_area(*, Ks: float = 0.545, grc: float | None = None,
-                     gdb_width: float | None = None) -> System:
+def classic_two_area(
+    *, Ks: float = 0.545, grc: float | None = None, gdb_width: float | None = None
+) -> System:
     """The classic two-area non-reheat thermal system of the metaheuristic LFC literature.
 
     Parameters
@@ -106,16 +107,19 @@ def classic_two_area(*, Ks: float = 0.545, grc: float | None = None,
     g = GRC(rate=grc) if grc is not None else None
     d = GDB(model="deadzone", width=gdb_width) if gdb_width is not None else None
     a = dict(Kps=120.0, Tps=20.0, R=2.4, B=0.425, Tg=0.08, Tt=0.3, grc=g, gdb=d)
-    return System(areas=[Area(**a, name="area 1"), Area(**a, name="area 2")],
-                  tie_lines=[TieLine(between=(1, 2), Ks=Ks)])
+    return System(
+        areas=[Area(**a, name="area 1"), Area(**a, name="area 2")],
+        tie_lines=[TieLine(between=(1, 2), Ks=Ks)],
+    )
 
 
 def _classic_literal_misread() -> System:
     return classic_two_area(Ks=2 * 3.141592653589793 * 0.545)
 
 
-def thermal_hydro_gas_two_area(*, Ks: float = 0.0433, nonlinear: bool = False,
-                               delay: float | None = None) -> System:
+def thermal_hydro_gas_two_area(
+    *, Ks: float = 0.0433, nonlinear: bool = False, delay: float | None = None
+) -> System:
     """Two identical areas, each with a reheat thermal, a hydro and a gas unit.
 
     Parameters
@@ -151,16 +155,37 @@ def thermal_hydro_gas_two_area(*, Ks: float = 0.0433, nonlinear: bool = False,
     g_t = GRC(rate=0.1 / 60, on="turbine") if nonlinear else None
     g_h = GRC(rate=4.5 / 60, on="governor") if nonlinear else None
     units = [
-        ReheatUnit(alpha=0.543478, R=2.4, Tg=0.08, Tt=0.3, Kr=0.3, Tr=10.0, grc=g_t,
-                   name="reheat thermal"),
-        HydroUnit(alpha=0.326084, R=2.4, Rt=2.4 * 28.75 / 5.0, Tr=5.0, Tg=0.2, Tw=1.0, grc=g_h,
-                  name="hydro"),
-        GasUnit(alpha=0.130438, R=2.4, X=0.6, Y=1.0, b=0.05, c=1.0, T_F=0.23, T_CR=0.01,
-                T_CD=0.2, name="gas"),
+        ReheatUnit(
+            alpha=0.543478, R=2.4, Tg=0.08, Tt=0.3, Kr=0.3, Tr=10.0, grc=g_t, name="reheat thermal"
+        ),
+        HydroUnit(
+            alpha=0.326084,
+            R=2.4,
+            Rt=2.4 * 28.75 / 5.0,
+            Tr=5.0,
+            Tg=0.2,
+            Tw=1.0,
+            grc=g_h,
+            name="hydro",
+        ),
+        GasUnit(
+            alpha=0.130438,
+            R=2.4,
+            X=0.6,
+            Y=1.0,
+            b=0.05,
+            c=1.0,
+            T_F=0.23,
+            T_CR=0.01,
+            T_CD=0.2,
+            name="gas",
+        ),
     ]
     a = dict(Kps=68.9566, Tps=11.49, B=0.4312, units=units, delay=delay)
-    return System(areas=[Area(**a, name="area 1"), Area(**a, name="area 2")],
-                  tie_lines=[TieLine(between=(1, 2), Ks=Ks)])
+    return System(
+        areas=[Area(**a, name="area 1"), Area(**a, name="area 2")],
+        tie_lines=[TieLine(between=(1, 2), Ks=Ks)],
+    )
 
 
 def three_area(*, grc: float | None = None, delay: float | None = None) -> System:
@@ -188,8 +213,11 @@ def three_area(*, grc: float | None = None, delay: float | None = None) -> Syste
         Area(D=0.016, M=0.2017, R=2.73, Tg=0.06, Tt=0.44, grc=g, delay=delay, name="area 2"),
         Area(D=0.015, M=0.1247, R=2.82, Tg=0.07, Tt=0.30, grc=g, delay=delay, name="area 3"),
     ]
-    tls = [TieLine(between=(1, 2), T=0.20), TieLine(between=(1, 3), T=0.25),
-           TieLine(between=(2, 3), T=0.12)]
+    tls = [
+        TieLine(between=(1, 2), T=0.20),
+        TieLine(between=(1, 3), T=0.25),
+        TieLine(between=(2, 3), T=0.12),
+    ]
     return System(areas=areas, tie_lines=tls)
 
 

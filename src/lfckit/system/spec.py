@@ -118,8 +118,14 @@ class Area(BaseModel):
                     f"{'it' if len(given) == 1 else 'them'} from the area"
                 )
             if "B" not in d and _is_pos(d.get("D")):
-                rs = [u.get("R") if isinstance(u, dict) else getattr(u, "R", None)
-                      for u in d["units"]] if isinstance(d["units"], list) else []
+                rs = (
+                    [
+                        u.get("R") if isinstance(u, dict) else getattr(u, "R", None)
+                        for u in d["units"]
+                    ]
+                    if isinstance(d["units"], list)
+                    else []
+                )
                 if rs and all(_is_pos(r) for r in rs):
                     d["B"] = float(d["D"]) + sum(1.0 / float(r) for r in rs)
         elif "B" not in d and _is_pos(d.get("D")) and _is_pos(d.get("R")):
@@ -150,8 +156,9 @@ class Area(BaseModel):
         """The area's units; the implicit non-reheat thermal unit when ``units`` is not given."""
         if self.units is not None:
             return list(self.units)
-        return [ThermalUnit(alpha=1.0, R=self.R, Tg=self.Tg, Tt=self.Tt, grc=self.grc,
-                            gdb=self.gdb)]
+        return [
+            ThermalUnit(alpha=1.0, R=self.R, Tg=self.Tg, Tt=self.Tt, grc=self.grc, gdb=self.gdb)
+        ]
 
     @property
     def beta(self) -> float:

@@ -49,6 +49,7 @@ PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 Fraction = Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)]
 NonNegFloat = Annotated[float, Field(ge=0, allow_inf_nan=False)]
 
+
 class GRC(BaseModel):
     """Generation rate constraint: a symmetric rate limit.
 
@@ -117,8 +118,10 @@ class _Unit(BaseModel):
 
     @model_validator(mode="after")
     def _check_gdb(self) -> Self:
-        if self.gdb is not None and self.gdb.model == "describing-function" and not isinstance(
-            self, (ThermalUnit, ReheatUnit)
+        if (
+            self.gdb is not None
+            and self.gdb.model == "describing-function"
+            and not isinstance(self, (ThermalUnit, ReheatUnit))
         ):
             raise ValueError(
                 f"the describing-function GDB model replaces a steam governor 1/(Tg s + 1); a "
@@ -130,8 +133,10 @@ class _Unit(BaseModel):
             and self.grc is not None
             and self.grc.on == "governor"
         ):
-            raise ValueError("a GRC on the governor output needs the standard governor, not the "
-                             "describing-function GDB model; put the GRC on the turbine")
+            raise ValueError(
+                "a GRC on the governor output needs the standard governor, not the "
+                "describing-function GDB model; put the GRC on the turbine"
+            )
         return self
 
     def blocks(self) -> list[Block]:
@@ -234,8 +239,11 @@ class ReheatUnit(_Unit):
     grc_blocks: ClassVar[dict[str, int]] = {"governor": 0, "turbine": 1}
 
     def blocks(self) -> list[Block]:
-        return [_governor(self, self.Tg), ("turbine", 0.0, 1.0, self.Tt, 1.0),
-                ("reheater", self.Kr * self.Tr, 1.0, self.Tr, 1.0)]
+        return [
+            _governor(self, self.Tg),
+            ("turbine", 0.0, 1.0, self.Tt, 1.0),
+            ("reheater", self.Kr * self.Tr, 1.0, self.Tr, 1.0),
+        ]
 
 
 class HydroUnit(_Unit):
@@ -296,9 +304,11 @@ class HydroUnit(_Unit):
         return self
 
     def blocks(self) -> list[Block]:
-        return [("droop compensation", self.Tr, 1.0, self.Rt / self.R * self.Tr, 1.0),
-                ("servomotor", 0.0, 1.0, self.Tg, 1.0),
-                ("penstock", -self.Tw, 1.0, 0.5 * self.Tw, 1.0)]
+        return [
+            ("droop compensation", self.Tr, 1.0, self.Rt / self.R * self.Tr, 1.0),
+            ("servomotor", 0.0, 1.0, self.Tg, 1.0),
+            ("penstock", -self.Tw, 1.0, 0.5 * self.Tw, 1.0),
+        ]
 
 
 class GasUnit(_Unit):
@@ -341,10 +351,12 @@ class GasUnit(_Unit):
     grc_blocks: ClassVar[dict[str, int]] = {"governor": 1, "turbine": 3}
 
     def blocks(self) -> list[Block]:
-        return [("speed governor", self.X, 1.0, self.Y, 1.0),
-                ("valve positioner", 0.0, 1.0, self.b, self.c),
-                ("fuel and combustor", -self.T_CR, 1.0, self.T_F, 1.0),
-                ("compressor discharge", 0.0, 1.0, self.T_CD, 1.0)]
+        return [
+            ("speed governor", self.X, 1.0, self.Y, 1.0),
+            ("valve positioner", 0.0, 1.0, self.b, self.c),
+            ("fuel and combustor", -self.T_CR, 1.0, self.T_F, 1.0),
+            ("compressor discharge", 0.0, 1.0, self.T_CD, 1.0),
+        ]
 
 
 UnitSpec = Annotated[ThermalUnit | ReheatUnit | HydroUnit | GasUnit, Field(discriminator="type")]
