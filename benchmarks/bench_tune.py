@@ -1,6 +1,6 @@
 """Benchmark: one WCA run (50 × 50) on the paper's CDM-OPT problem (Case 1 protocol).
 
-Reports, per seed: wall time of ``lfckit.optim.tune.tune``, the time spent inside the batch
+Reports, per seed: wall time of ``lfckit.tuning.tune.tune``, the time spent inside the batch
 simulator during the run, the same simulations replayed alone (the exact member batches the
 run simulated, recorded and re-timed in this process), the optimizer + problem overhead as a
 ratio, the J reached, and J of the best candidate re-checked with the case's dt (1 ms).
@@ -22,8 +22,8 @@ import time
 import numpy as np
 
 import lfckit
-from lfckit.optim.problem import TuningProblem
-from lfckit.optim.tune import tune
+from lfckit.tuning.problem import TuningProblem
+from lfckit.tuning.tune import tune
 from lfckit.sim.simulate import simulate_members
 
 PAPER_WCA = {"min": 0.0312, "mean": 0.0336, "max": 0.03635}

@@ -15,7 +15,7 @@ optimizers and studies in :mod:`lfckit.optim`, the paper reproduction in
 """
 
 from lfckit.api import simulate, simulate_batch
-from lfckit.case import Case, load_case
+from lfckit.config.case import Case, load_case
 from lfckit.errors import ConfigError, DesignError, LfcError, SimulationError
 from lfckit.sim import (
     LoadRandom,

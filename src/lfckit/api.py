@@ -6,7 +6,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from lfckit.case import Case, load_case
+from lfckit.config.case import Case, load_case
 from lfckit.sim.result import SimulationResult
 from lfckit.sim.scenario import Scenario
 from lfckit.sim.simulate import Member, simulate_members
@@ -76,7 +76,7 @@ def simulate(
 
 
 def _default_metrics():
-    from lfckit.case import MetricsSpec
+    from lfckit.config.case import MetricsSpec
 
     return MetricsSpec()
 

@@ -6,7 +6,7 @@ import pytest
 
 from lfckit.experiments import case1 as C1
 from lfckit.experiments.tables import table3_cells
-from lfckit.optim.executors import SerialExecutor
+from lfckit.studies.executors import SerialExecutor
 
 
 @pytest.fixture

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from pydantic import ValidationError
 
-from lfckit.case import case_from_dict
+from lfckit.config.case import case_from_dict
 from lfckit.sim.scenario import Scenario, SolarPower, WindPower, load_grid, renewable_profile
 
 

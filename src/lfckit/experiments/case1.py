@@ -1,8 +1,8 @@
 """Case 1: lfckit's own WCA / GA / PSO study (the paper's Table 3 and Fig. 4) and the tuned
 controllers of the "our tuning" column.
 
-Three studies run through :func:`lfckit.optim.study.run_study` with
-:func:`lfckit.optim.tune.tune_run` on the shipped case files, sharing one executor:
+Three studies run through :func:`lfckit.studies.study.run_study` with
+:func:`lfckit.tuning.tune.tune_run` on the shipped case files, sharing one executor:
 
 ``cdm-opt``  ``paper-tune-cdm-opt.toml``, optimizers GA, PSO, WCA × ``runs`` (Table 3)
 ``pid``      ``paper-tune-pid.toml``, one WCA run
@@ -36,10 +36,10 @@ _OPTIMIZERS = {"cdm-opt": ("ga", "pso", "wca"), "pid": ("wca",), "fuzzy": ("wca"
 
 
 def case1_specs(*, quick: bool = False) -> dict[str, Any]:
-    """The three :class:`~lfckit.optim.study.StudySpec` of Case 1 (``cdm-opt``, ``pid``,
+    """The three :class:`~lfckit.studies.study.StudySpec` of Case 1 (``cdm-opt``, ``pid``,
     ``fuzzy``); only ``cdm-opt`` has several runs per optimizer."""
     from lfckit.examples import example_path
-    from lfckit.optim.study import StudySpec
+    from lfckit.studies.study import StudySpec
 
     budget = QUICK if quick else FULL
     out = {}
@@ -141,7 +141,7 @@ def run_case1(
     ----------
     out_dir : path
         Parent folder; each study gets ``out_dir/<key>/`` (the study folder layout of
-        :mod:`lfckit.optim.study`).
+        :mod:`lfckit.studies.study`).
     quick : bool
         :data:`QUICK` budget instead of :data:`FULL`.
     executor : Executor, optional
@@ -153,9 +153,9 @@ def run_case1(
     """
     import time
 
-    from lfckit.optim.executors import open_executor
-    from lfckit.optim.study import file_digest, run_study
-    from lfckit.optim.tune import tune_run
+    from lfckit.studies.executors import open_executor
+    from lfckit.studies.study import file_digest, run_study
+    from lfckit.tuning.tune import tune_run
 
     t0 = time.perf_counter()
     specs = case1_specs(quick=quick)
@@ -211,7 +211,7 @@ def _paper_optimum_J(specs: dict[str, Any]) -> float:
     if "cdm-opt" not in specs:
         return math.nan
     from lfckit import load_case
-    from lfckit.optim.problem import TuningProblem
+    from lfckit.tuning.problem import TuningProblem
 
     prob = TuningProblem.from_case(load_case(specs["cdm-opt"].case_path()))
     x0 = prob.x_case()
@@ -229,7 +229,7 @@ def tuned_controllers(case1: Case1Result) -> dict[str, dict[str, Any]]:
         "run": task id}}``.
     """
     from lfckit import load_case
-    from lfckit.optim.problem import TuningProblem
+    from lfckit.tuning.problem import TuningProblem
 
     names = {"cdm-opt": "CDM-OPT", "pid": "PID", "fuzzy": "Fuzzy"}
     out = {}

@@ -10,7 +10,7 @@ Output folder (every file written atomically)::
       literal.csv           the literal reading (GRC 0.1/60 pu/s) beside the paper reading
       fig*.png              figures
       report.md, report.html
-      case1/<study>/        the Case 1 study folders (lfckit.optim.study layout)
+      case1/<study>/        the Case 1 study folders (lfckit.studies.study layout)
 
 A crash leaves ``INCOMPLETE`` (with the error), never a folder that looks complete.
 """
@@ -276,7 +276,7 @@ def _run_all(
     if 1 in cases:
         _stage(hook, "case1")
         from lfckit.experiments.case1 import case1_specs, run_case1
-        from lfckit.optim.executors import make_executor
+        from lfckit.studies.executors import make_executor
 
         specs = case1_specs(quick=rep.quick)
         prog.add(
@@ -348,7 +348,7 @@ def _run_all(
             prog.advance("main", "literal reading simulated")
     except BaseException:
         if thread is not None:  # stop the Case 1 workers at once, then let the thread end
-            from lfckit.optim.executors import terminate_executor
+            from lfckit.studies.executors import terminate_executor
 
             with contextlib.suppress(Exception):
                 terminate_executor(executor)
@@ -588,7 +588,7 @@ def _figures(rep: Reproduction, F: Any) -> None:
         figs[name] = caption
 
     if rep.case1 is not None and "cdm-opt" in rep.case1.studies:
-        from lfckit.optim.study import plot_convergence
+        from lfckit.studies.study import plot_convergence
 
         save(
             "fig4_convergence.png",

@@ -10,7 +10,7 @@ from typing import Any
 
 from pydantic import ValidationError
 
-from lfckit.case import Case, controller_from_dict, pydantic_error
+from lfckit.config.case import Case, controller_from_dict, pydantic_error
 from lfckit.errors import ConfigError
 from lfckit.sim.scenario import AREA_PARAMS, UNIT_PARAMS, ParameterChange, Scenario
 from lfckit.sim.simulate import apply_changes

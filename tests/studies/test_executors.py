@@ -1,4 +1,4 @@
-"""Tests of lfckit.optim.executors and of studies run on each back end."""
+"""Tests of lfckit.studies.executors and of studies run on each back end."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ import pandas as pd
 import pytest
 
 from lfckit.errors import ConfigError
-from lfckit.optim.executors import (
+from lfckit.studies.executors import (
     THREAD_ENV,
     DaskExecutor,
     ProcessPool,
@@ -22,7 +22,7 @@ from lfckit.optim.executors import (
     make_executor,
     open_executor,
 )
-from lfckit.optim.study import RunTask, StudySpec, run_study
+from lfckit.studies.study import RunTask, StudySpec, run_study
 
 STATS = ["optimizer", "runs", "min", "max", "mean", "std", "median", "best_run", "best_seed"]
 

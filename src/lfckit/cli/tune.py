@@ -128,9 +128,9 @@ def _cmd_tune(args: argparse.Namespace) -> int:
 
     import lfckit
     from lfckit._io import atomic_write_json, atomic_write_text
-    from lfckit.optim.problem import TuningProblem
+    from lfckit.tuning.problem import TuningProblem
     from lfckit.optim.registry import OPTIMIZERS
-    from lfckit.optim.tune import tune
+    from lfckit.tuning.tune import tune
 
     if args.optimizer not in OPTIMIZERS:
         raise ConfigError(

@@ -3,7 +3,7 @@
 A study (the paper's Table 3 is 3 optimizers × 10 runs of Case 1) is described by a frozen
 :class:`StudySpec`, enumerated into :class:`RunTask` objects by :func:`make_tasks`, and executed
 by :func:`run_study` on any :class:`concurrent.futures.Executor` (see
-:mod:`lfckit.optim.executors`). What one run does is injected: ``run_fn(task)`` is a picklable
+:mod:`lfckit.studies.executors`). What one run does is injected: ``run_fn(task)`` is a picklable
 module-level callable that tunes one controller and returns an ``OptimizeResult``-like object.
 
 Study folder
@@ -1383,7 +1383,7 @@ def run_study(
     out_dir : path-like
         Study folder (layout in the module notes).
     executor : concurrent.futures.Executor, optional
-        Where runs execute; by default a :class:`~lfckit.optim.executors.ProcessPool` with one
+        Where runs execute; by default a :class:`~lfckit.studies.executors.ProcessPool` with one
         worker per core, created and shut down here. An executor passed in is not shut down.
     resume : bool
         Continue the study in ``out_dir``: finished runs are reused, missing ones run.
@@ -1413,7 +1413,7 @@ def run_study(
     handed to a worker and waits for the runs in flight, saving each as it finishes; the
     function then writes ``INCOMPLETE`` and returns a result with ``interrupted=True``. A
     second interrupt abandons the runs in flight and re-raises ``KeyboardInterrupt``. With the
-    :class:`~lfckit.optim.executors.SerialExecutor` the run in progress is itself interrupted
+    :class:`~lfckit.studies.executors.SerialExecutor` the run in progress is itself interrupted
     and lost. Finished run files are never touched; resume with ``resume=True``.
 
     A run that raises is recorded in ``failures`` (and ``INCOMPLETE``), the others go on; a
@@ -1495,7 +1495,7 @@ def run_study(
         with contextlib.ExitStack() as stack:
             stack.enter_context(_sigterm_as_interrupt())
             if todo and executor is None:
-                from lfckit.optim.executors import open_executor
+                from lfckit.studies.executors import open_executor
 
                 executor = stack.enter_context(open_executor())
             in_flight: dict[cf.Future[Any], RunTask] = {}

@@ -86,7 +86,7 @@ from typing import Annotated, Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from lfckit.case import Case, pydantic_error, read_toml
+from lfckit.config.case import Case, pydantic_error, read_toml
 from lfckit.control.spec import (
     CDMController,
     FuzzyPIPDController,

@@ -9,7 +9,7 @@ from lfckit.errors import ConfigError
 from lfckit.sim import Scenario
 from lfckit.sim.scenario import ParameterChange
 from lfckit.sim.simulate import apply_changes
-from lfckit.sweep import apply_parameters
+from lfckit.config.sweep import apply_parameters
 
 
 def test_unit_columns_equal_scenario_changes():

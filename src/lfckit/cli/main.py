@@ -41,7 +41,7 @@ def _print_table(d: dict[str, Any]) -> None:
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
     import lfckit
-    from lfckit.sweep import run_sweep
+    from lfckit.config.sweep import run_sweep
 
     case = lfckit.load_case(args.case)
     if args.sweep:
@@ -122,18 +122,13 @@ def _parser() -> argparse.ArgumentParser:
 def _extra_commands() -> list[Any]:
     regs = []
     for mod in (
-        "lfckit.cli_cdm",
-        "lfckit.cli_tune",
-        "lfckit.cli_study",
-        "lfckit.cli_reproduce",
-        "lfckit.cli_analyze",
+        "lfckit.cli.cdm",
+        "lfckit.cli.tune",
+        "lfckit.cli.study",
+        "lfckit.cli.reproduce",
+        "lfckit.cli.analyze",
     ):
-        try:
-            m = __import__(mod, fromlist=["register"])
-        except ModuleNotFoundError as exc:
-            if exc.name == mod:
-                continue
-            raise
+        m = __import__(mod, fromlist=["register"])
         regs.append(m.register)
     return regs
 

@@ -9,12 +9,12 @@ import numpy as np
 import pytest
 
 import lfckit
-from lfckit.case import case_from_dict
+from lfckit.config.case import case_from_dict
 from lfckit.control import CDMController, PIDController
 from lfckit.errors import ConfigError
-from lfckit.optim.problem import TuningProblem, failure_penalty, hf_gain
-from lfckit.optim.study import RunTask, execute_task
-from lfckit.optim.tune import tune, tune_run
+from lfckit.tuning.problem import TuningProblem, failure_penalty, hf_gain
+from lfckit.studies.study import RunTask, execute_task
+from lfckit.tuning.tune import tune, tune_run
 
 PAPER_GAMMA = [25.33, 0.01, 17.62, 9.88, 29.98]
 PAPER_TAU = 0.8832

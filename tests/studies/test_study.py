@@ -1,4 +1,4 @@
-"""Tests of lfckit.optim.study: spec, seeds, the study folder, resume, Ctrl-C, statistics."""
+"""Tests of lfckit.studies.study: spec, seeds, the study folder, resume, Ctrl-C, statistics."""
 
 from __future__ import annotations
 
@@ -19,8 +19,8 @@ import pandas as pd
 import pytest
 
 from lfckit.errors import ConfigError
-from lfckit.optim.executors import SerialExecutor
-from lfckit.optim.study import (
+from lfckit.studies.executors import SerialExecutor
+from lfckit.studies.study import (
     RunTask,
     StudyProgress,
     StudySpec,
@@ -531,8 +531,8 @@ DRIVER = textwrap.dedent("""\
     sys.path.insert(0, {src!r})
     sys.path.insert(0, {here!r})
     from test_study import sphere_search, small_spec
-    from lfckit.optim.executors import open_executor
-    from lfckit.optim.study import run_study
+    from lfckit.studies.executors import open_executor
+    from lfckit.studies.study import run_study
 
     def slow_run(task):
         time.sleep(float(os.environ.get("LFCKIT_TEST_SLEEP", "0.3")))

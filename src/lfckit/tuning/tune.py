@@ -1,7 +1,7 @@
-"""Tune a controller: a :class:`~lfckit.optim.problem.TuningProblem` × an optimizer → result.
+"""Tune a controller: a :class:`~lfckit.tuning.problem.TuningProblem` × an optimizer → result.
 
 :func:`tune` runs one optimizer on one problem and returns a typed :class:`TuneResult`;
-:func:`tune_run` is the picklable ``run_fn`` of :func:`lfckit.optim.study.run_study` for LFC
+:func:`tune_run` is the picklable ``run_fn`` of :func:`lfckit.studies.study.run_study` for LFC
 tuning studies (the paper's Table 3: optimizers × runs of Case 1).
 """
 
@@ -17,16 +17,16 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from lfckit.case import Case, load_case
+from lfckit.config.case import Case, load_case
 from lfckit.errors import ConfigError
 from lfckit.optim.history import History, IterationRecord
 from lfckit.optim.minimize import minimize
-from lfckit.optim.problem import TuneSpec, TuningProblem
+from lfckit.tuning.problem import TuneSpec, TuningProblem
 
 if TYPE_CHECKING:  # pragma: no cover
     import pandas as pd
 
-    from lfckit.optim.study import RunTask
+    from lfckit.studies.study import RunTask
 
 __all__ = ["TuneResult", "tune", "tune_run"]
 
@@ -144,7 +144,7 @@ class TuneResult:
         }
 
     def run_output(self) -> dict[str, Any]:
-        """What a study's ``run_fn`` returns (see :func:`lfckit.optim.study.run_study`)."""
+        """What a study's ``run_fn`` returns (see :func:`lfckit.studies.study.run_study`)."""
         return {
             "fun": self.fun,
             "x": self.x_vector.tolist(),
@@ -262,7 +262,7 @@ def tune(
 
     Examples
     --------
-    >>> from lfckit.optim.tune import tune
+    >>> from lfckit.tuning.tune import tune
     >>> r = tune("paper-tune-pid", "wca", seed=1, pop=6, iters=2)  # doctest: +SKIP
     >>> r.x["kp1"], r.fun  # doctest: +SKIP
     """
@@ -323,12 +323,12 @@ def tune(
 
 def _apply_overrides(case: Case, overrides: Mapping[str, Any]) -> Case:
     """Grid overrides of a study: ``[tune]`` keys replace the tune table's, others are
-    per-area parameters (``Tg1``, ``kd2`` …, see :func:`lfckit.sweep.apply_parameters`)."""
+    per-area parameters (``Tg1``, ``kd2`` …, see :func:`lfckit.config.sweep.apply_parameters`)."""
     if not overrides:
         return case
     from dataclasses import replace
 
-    from lfckit.sweep import apply_parameters
+    from lfckit.config.sweep import apply_parameters
 
     tune_keys = {k: v for k, v in overrides.items() if k in TuneSpec.model_fields}
     other = {k: v for k, v in overrides.items() if k not in tune_keys}
@@ -340,7 +340,7 @@ def _apply_overrides(case: Case, overrides: Mapping[str, Any]) -> Case:
 
 
 def tune_run(task: RunTask) -> dict[str, Any]:
-    """One run of a tuning study (``run_fn`` of :func:`lfckit.optim.study.run_study`).
+    """One run of a tuning study (``run_fn`` of :func:`lfckit.studies.study.run_study`).
 
     Loads ``task.case``, applies the grid point's overrides (keys of ``[tune]`` such as
     ``dt`` or ``combine`` replace the tune table's; others such as ``Tg1`` are per-area

@@ -213,7 +213,7 @@ def test_modal_analysis_fields():
 
 
 def test_analyze_command_json_and_plot(tmp_path, capsys):
-    from lfckit.cli_analyze import register
+    from lfckit.cli.analyze import register
 
     p = argparse.ArgumentParser()
     register(p.add_subparsers())

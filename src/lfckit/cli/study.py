@@ -18,21 +18,21 @@ def _check_writable(out: Path) -> None:
 
 def _cmd_study(args: argparse.Namespace) -> int:
     from lfckit.errors import ConfigError
-    from lfckit.optim.executors import open_executor
-    from lfckit.optim.study import (
+    from lfckit.studies.executors import open_executor
+    from lfckit.studies.study import (
         file_digest,
         load_study,
         plot_convergence,
         print_progress,
         run_study,
     )
-    from lfckit.optim.tune import tune_run
+    from lfckit.tuning.tune import tune_run
     from lfckit.plotting import save_figure
 
     spec = load_study(args.study)
     # validate the case and its [tune] table before any long computation
     import lfckit
-    from lfckit.optim.problem import TuningProblem
+    from lfckit.tuning.problem import TuningProblem
 
     problem = TuningProblem.from_case(lfckit.load_case(spec.case_path()))
     # the optimizers' settings are checked before any long computation too

@@ -1,0 +1,1 @@
+"""Studies: many independent tuning runs, run stores with resume, executors (processes, Dask)."""
