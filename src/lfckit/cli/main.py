@@ -7,8 +7,7 @@ exit with code 2; no traceback. Ctrl-C exits with 130 after saving what is finis
 from __future__ import annotations
 
 import argparse
-import json
-import math
+import importlib
 import sys
 from collections.abc import Sequence
 from typing import Any
@@ -16,72 +15,6 @@ from typing import Any
 from lfckit.errors import LfcError
 
 __all__ = ["main"]
-
-
-def _fmt(v: float | None) -> str:
-    if v is None:
-        return "—"
-    if isinstance(v, float) and math.isinf(v):
-        return "inf"
-    return f"{v:.4g}"
-
-
-def _print_table(d: dict[str, Any]) -> None:
-    cols = ["ISE", "ITSE", "IAE", "ITAE", "settling_time", "overshoot", "undershoot", "final"]
-    head = f"{'signal':<8}" + "".join(f"{c:>14}" for c in cols)
-    print(head)
-    print("-" * len(head))
-    for name, ind in d["signals"].items():
-        print(f"{name:<8}" + "".join(f"{_fmt(ind[c]):>14}" for c in cols))
-    j = d["J"]
-    print("-" * len(head))
-    print(f"{'J (Σ Δf)':<8}" + "".join(f"{_fmt(j[c]):>14}" for c in cols[:4]))
-    print(f"window {d['window'][0]:g}–{d['window'][1]:g} s; {d['message']}")
-
-
-def _cmd_simulate(args: argparse.Namespace) -> int:
-    import lfckit
-    from lfckit.config.sweep import run_sweep
-
-    case = lfckit.load_case(args.case)
-    if args.sweep:
-        out = run_sweep(case, args.sweep)
-        print(json.dumps(out, indent=None if args.compact else 2))
-        return 0
-    res = lfckit.simulate(case, store=bool(args.plot or args.csv))
-    d = res.to_dict()
-    if args.json:
-        print(json.dumps(d, indent=2))
-    else:
-        print(f"case: {case.name or case.source}")
-        _print_table(d)
-        for w in range(1, len(res.windows)):
-            j = res.to_dict(w)["J"]
-            print(
-                f"J over {res.windows[w][0]:g}–{res.windows[w][1]:g} s: "
-                + ", ".join(f"{k} {_fmt(v)}" for k, v in j.items())
-            )
-    if args.csv:
-        from lfckit._io import atomic_open
-
-        with atomic_open(args.csv, "w", newline="") as fh:
-            res.to_pandas().to_csv(fh)
-    if args.plot:
-        from lfckit.plotting import plot_responses, save_figure
-
-        fig = plot_responses([res], [case.name or "response"], title=case.name or None)
-        save_figure(fig, args.plot)
-        if not args.json:
-            print(f"plot written to {args.plot}")
-    return 0 if res.success else 3
-
-
-def _cmd_examples(args: argparse.Namespace) -> int:
-    from lfckit.examples import example_names, example_path
-
-    for n in example_names():
-        print(f"{n:<28} {example_path(n)}")
-    return 0
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -93,44 +26,25 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--version", action="store_true", help="print the version and exit")
     sub = p.add_subparsers(dest="command")
 
-    s = sub.add_parser("simulate", help="simulate a case file and print its indices")
-    s.add_argument(
-        "case",
-        nargs="?",
-        default="paper-case2-pid",
-        help="case file (TOML) or built-in example name (default: paper-case2-pid)",
-    )
-    s.add_argument("--json", action="store_true", help="print the indices as one JSON object")
-    s.add_argument("--plot", metavar="FILE.png", help="write a plot of the responses")
-    s.add_argument("--csv", metavar="FILE.csv", help="write the trajectories as CSV")
-    s.add_argument(
-        "--sweep",
-        metavar="PARAMS.csv",
-        help="CSV of parameter rows (kp1, ki2, Tg1 …); prints a JSON list",
-    )
-    s.add_argument("--compact", action="store_true", help="one-line JSON for --sweep")
-    s.set_defaults(func=_cmd_simulate)
-
-    e = sub.add_parser("examples", help="list the built-in example cases")
-    e.set_defaults(func=_cmd_examples)
-
-    for register in _extra_commands():
+    for register in _commands():
         register(sub)
     return p
 
 
-def _extra_commands() -> list[Any]:
-    regs = []
-    for mod in (
-        "lfckit.cli.cdm",
-        "lfckit.cli.tune",
-        "lfckit.cli.study",
-        "lfckit.cli.reproduce",
-        "lfckit.cli.analyze",
-    ):
-        m = __import__(mod, fromlist=["register"])
-        regs.append(m.register)
-    return regs
+#: one module per command, each with a ``register(subparsers)``
+_COMMANDS = (
+    "lfckit.cli.simulate",
+    "lfckit.cli.examples",
+    "lfckit.cli.cdm",
+    "lfckit.cli.tune",
+    "lfckit.cli.study",
+    "lfckit.cli.reproduce",
+    "lfckit.cli.analyze",
+)
+
+
+def _commands() -> list[Any]:
+    return [importlib.import_module(mod).register for mod in _COMMANDS]
 
 
 def main(argv: Sequence[str] | None = None) -> int:

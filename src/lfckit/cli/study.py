@@ -18,6 +18,7 @@ def _check_writable(out: Path) -> None:
 
 def _cmd_study(args: argparse.Namespace) -> int:
     from lfckit.errors import ConfigError
+    from lfckit.plotting import save_figure
     from lfckit.studies.executors import open_executor
     from lfckit.studies.study import (
         file_digest,
@@ -27,7 +28,6 @@ def _cmd_study(args: argparse.Namespace) -> int:
         run_study,
     )
     from lfckit.tuning.tune import tune_run
-    from lfckit.plotting import save_figure
 
     spec = load_study(args.study)
     # validate the case and its [tune] table before any long computation

@@ -128,8 +128,8 @@ def _cmd_tune(args: argparse.Namespace) -> int:
 
     import lfckit
     from lfckit._io import atomic_write_json, atomic_write_text
-    from lfckit.tuning.problem import TuningProblem
     from lfckit.optim.registry import OPTIMIZERS
+    from lfckit.tuning.problem import TuningProblem
     from lfckit.tuning.tune import tune
 
     if args.optimizer not in OPTIMIZERS:
