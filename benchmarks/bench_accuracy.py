@@ -18,9 +18,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 import lfckit
-from lfckit.control.spec import PIDController
-from lfckit.sim import LoadStep, Scenario
-from lfckit.sim import simulate as sim
+from lfckit.control import PIDController
+from lfckit.sim import LoadStep, Member, Scenario, simulate_members
 from reference_model import reference
 
 PID = PIDController(kp=[3.8830, 4.4420], ki=[8.9908, 8.1478], kd=[2.9089, 1.0651])
@@ -38,9 +37,9 @@ def main() -> None:
         ref = reference(sysm, PID, sc, max_step=5e-4)[0]
         for dt in (0.005, 0.002, 0.001):
             errs = []
-            for kink in (1, 0):
-                sim.KINK_TERMS = kink
-                r = lfckit.simulate(sysm, PID, sc.model_copy(update={"dt": dt}), store=False)
+            for kink in (True, False):
+                m = Member(sysm, PID, sc.model_copy(update={"dt": dt}))
+                r = simulate_members([m], store=False, kink_terms=kink)[0]
                 errs.append(
                     max(
                         abs(r.indices(s)[k] / v - 1)
@@ -49,7 +48,6 @@ def main() -> None:
                     )
                 )
             print(f"{name:<32}{dt * 1e3:>4g}ms{errs[0]:>10.1e}{errs[1]:>10.1e}", flush=True)
-    sim.KINK_TERMS = 1
 
 
 if __name__ == "__main__":

@@ -21,7 +21,7 @@ from scipy.integrate import solve_ivp
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 import lfckit
-from lfckit.control.spec import PIDController
+from lfckit.control import PIDController
 from lfckit.sim import LoadStep, Scenario
 from reference_model import reference
 
@@ -178,7 +178,7 @@ def main() -> None:
         err = abs(js / j_ref - 1)
         print(f"solve_ivp LSODA rtol={rtol:g}: {ts * 1e3:8.1f} ms (J err {err:.1e})")
     # controllers in the same batch kernel: fuzzy and CDM relative to PID
-    from lfckit.control.spec import CDMController, FuzzyPIPDController
+    from lfckit.control import CDMController, FuzzyPIPDController
 
     ctrls = {
         "pid": pid,

@@ -28,8 +28,9 @@ import time
 
 import numpy as np
 
-from lfckit.control.spec import PIController, PIDController
-from lfckit.sim.assemble import CH_SAT, assemble
+from lfckit.control import PIController, PIDController
+from lfckit.sim.assemble import assemble
+from lfckit.sim.channels import CH_SAT
 from lfckit.sim.scenario import LoadStep, Scenario
 from lfckit.sim.simulate import Member, simulate_members
 from lfckit.system import Area, System, TieLine

@@ -20,8 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
+from lfckit.studies import RunTask, StudySpec, run_study
 from lfckit.studies.executors import SerialExecutor, open_executor
-from lfckit.studies.study import RunTask, StudySpec, run_study
 
 DIM = 8
 
@@ -127,7 +127,7 @@ def bare_pool(spec: StudySpec, workers: int) -> float:
     """Run phase of the same runs through a bare multiprocessing pool: the machine's ceiling."""
     import multiprocessing
 
-    from lfckit.studies.study import make_tasks
+    from lfckit.studies import make_tasks
 
     tasks = make_tasks(spec)
     with multiprocessing.get_context("spawn").Pool(workers) as pool:

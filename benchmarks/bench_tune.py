@@ -22,9 +22,9 @@ import time
 import numpy as np
 
 import lfckit
+from lfckit.sim.simulate import simulate_members
 from lfckit.tuning.problem import TuningProblem
 from lfckit.tuning.tune import tune
-from lfckit.sim.simulate import simulate_members
 
 PAPER_WCA = {"min": 0.0312, "mean": 0.0336, "max": 0.03635}
 

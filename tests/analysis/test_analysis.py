@@ -17,7 +17,7 @@ from lfckit.analysis import (
     plant,
 )
 from lfckit.cdm import area_plant_polynomials
-from lfckit.control.spec import CDMController, IController, NoController, PIDController
+from lfckit.control import CDMController, IController, NoController, PIDController
 from lfckit.system import System
 from lfckit.system.presets import paper_two_area, thermal_hydro_gas_two_area
 
@@ -233,7 +233,7 @@ def test_repeated_real_modes_are_reported_real():
     """The hydro servomotor and the gas compressor discharge share 0.2 s: the eigenvalue −5
     is repeated, and LAPACK returns it with a rounding-level imaginary part."""
     from lfckit.analysis import linearize, modal_analysis
-    from lfckit.control.spec import IController
+    from lfckit.control import IController
     from lfckit.system.presets import thermal_hydro_gas_two_area
 
     # with the 50 ms delay's Padé states LAPACK returns −5 ± 3e-15j (checked)

@@ -62,7 +62,7 @@ def test_rejects_non_positive_polynomial():
 
 def test_import_does_not_pull_matplotlib():
     code = (
-        "import sys, lfckit.cdm, lfckit.control.cdm_controller; "
+        "import sys, lfckit.cdm, lfckit.control.cdm; "
         "assert 'matplotlib' not in sys.modules, 'matplotlib imported'"
     )
     import lfckit

@@ -202,6 +202,50 @@ def test_ref26_classical_cdm():
     assert ref["areas"][0]["gamma"][4] == pytest.approx(10 * g1[4], rel=0.04)
 
 
+def test_presets_read_from_the_data_are_the_printed_numbers():
+    """The presets now come from paper_tables.json; the reference here is typed from the
+    paper (Table 2 and the polynomials above it), independent of that file."""
+    assert table2_cdm_opt() == {
+        "method": "CDM-OPT",
+        "source": "Heidary & Rastegar, Table 2 (WCA optimum)",
+        "tau": 0.8832,
+        "gamma": [25.33, 0.01, 17.62, 9.88, 29.98],
+        "areas": [
+            {
+                "area": 1,
+                "kb0": 20.5126,
+                "ac": [0.0014, 2.0318, 0.0],
+                "bc": [6.9261, 12.4314, 20.5126],
+            },
+            {
+                "area": 2,
+                "kb0": 39.9347,
+                "ac": [0.0027, 3.9521, 0.0],
+                "bc": [11.917, 23.1225, 39.9347],
+            },
+        ],
+    }
+    ref = table2_cdm_ref26()
+    assert ref["tau"] == 2.0
+    assert [(a["kb0"], a["gamma"], a["ac"], a["bc"]) for a in ref["areas"]] == [
+        (40.0, [1.0, 6.5, 1.5, 2.7, 72.0], [2.0, 150.0, 0.0], [100.0, 69.0, 40.0]),
+        (32.0, [1.0, 6.4, 2.3, 1.53, 3.5], [3.0, 60.0, 0.0], [100.0, 54.0, 32.0]),
+    ]
+    printed = paper_printed_polynomials()["areas"]
+    assert [(p["N"], p["D"], p["P_target"]) for p in printed] == [
+        (
+            [0.3483, 1.256],
+            [0.005334, 0.805, 0.1739, 0.348, 0.0],
+            [0.000000732, 0.001, 0.054, 0.276, 0.0793, 2.276, 2.57],
+        ),
+        (
+            [0.3827, 1.256],
+            [0.00532, 0.10127, 0.2097, 0.382, 0.0],
+            [0.000001789, 0.0026, 0.133, 0.673, 0.193, 5.540, 6.27],
+        ),
+    ]
+
+
 def test_presets_are_fresh_copies():
     a = table2_cdm_opt()
     a["areas"][0]["ac"][0] = 99.0

@@ -5,11 +5,11 @@ from __future__ import annotations
 import pytest
 
 import lfckit
+from lfckit.config.sweep import apply_parameters
 from lfckit.errors import ConfigError
 from lfckit.sim import Scenario
 from lfckit.sim.scenario import ParameterChange
 from lfckit.sim.simulate import apply_changes
-from lfckit.config.sweep import apply_parameters
 
 
 def test_unit_columns_equal_scenario_changes():
@@ -51,3 +51,22 @@ def test_bad_unit_columns(cols, match):
     case = lfckit.load_case("thermal-hydro-gas-renewables")
     with pytest.raises(ConfigError, match=match):
         apply_parameters(case, cols)
+
+
+def test_names_ending_in_digits_and_vector_components():
+    case = lfckit.load_case("paper-tune-cdm-opt")
+    out = apply_parameters(case, {"kb0[2]": 30.0, "gamma[3]": 12.0, "tau": 0.9})
+    assert out.controller.kb0 == [case.controller.kb0[0], 30.0]
+    assert out.controller.gamma[2] == 12.0 and out.controller.tau == 0.9
+    assert out.controller.gamma[:2] == case.controller.gamma[:2]
+    with pytest.raises(ConfigError, match=r"column 'kb02'.*write kb0\[2\]"):
+        apply_parameters(case, {"kb02": 30.0})
+    with pytest.raises(ConfigError, match=r"columns 'gamma3' and 'gamma\[3\]' set the same"):
+        apply_parameters(case, {"gamma3": 1.0, "gamma[3]": 2.0})
+
+
+def test_a_column_without_area_sets_every_area():
+    case = lfckit.load_case("paper-case2-pid")
+    out = apply_parameters(case, {"kd": 0.5, "Tg": 0.1})
+    assert out.controller.kd == 0.5  # one value for every area
+    assert [a.Tg for a in out.system.areas] == [0.1, 0.1]

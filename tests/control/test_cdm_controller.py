@@ -14,7 +14,7 @@ from lfckit.cdm import (
     table2_cdm_opt,
     table2_cdm_ref26,
 )
-from lfckit.control.cdm_controller import cdm_feedforward_gain, cdm_state_space
+from lfckit.control.cdm import cdm_feedforward_gain, cdm_state_space
 from lfckit.errors import DesignError
 
 OPT = table2_cdm_opt()["areas"]

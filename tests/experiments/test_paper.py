@@ -12,7 +12,8 @@ from lfckit.errors import ConfigError
 from lfckit.experiments import paper as P
 from lfckit.experiments.tables import paper_consistency
 
-PAPER_TEXT = Path("/work/shared/seed/000_7b2cee8ac11f6196.txt")
+#: the paper's tables and the sentences transcribed in paper_tables.json, verbatim (shipped)
+PAPER_TEXT = Path(__file__).parent / "data" / "paper_excerpt.md"
 
 # (table, row, column, printed string as in the paper)
 SPOT = [
@@ -56,7 +57,6 @@ def _latex_form(s: str) -> str:
     return f"{m.group(1)} \\times 10^{{{m.group(2)}}}" if m else s
 
 
-@pytest.mark.skipif(not PAPER_TEXT.exists(), reason="paper text not available")
 def test_spot_cells_occur_in_the_paper_text():
     text = PAPER_TEXT.read_text(encoding="utf-8")
     lines = {ln for ln in text.splitlines() if ln.startswith("|")}
@@ -65,7 +65,6 @@ def test_spot_cells_occur_in_the_paper_text():
         assert any(needle in ln for ln in lines), (table, row, col, needle)
 
 
-@pytest.mark.skipif(not PAPER_TEXT.exists(), reason="paper text not available")
 def test_whole_table6_rows_match_the_paper_text():
     text = PAPER_TEXT.read_text(encoding="utf-8")
     t = P.paper_tables()["tables"]["6"]
@@ -74,12 +73,104 @@ def test_whole_table6_rows_match_the_paper_text():
         assert joined in text, key
 
 
+def _table_rows(text: str, header: str) -> list[list[str]]:
+    """Cells of the rows of the Markdown table whose header line starts with ``header``."""
+    lines = text.splitlines()
+    i = next(k for k, ln in enumerate(lines) if ln.startswith(header))
+    rows = []
+    for ln in lines[i + 2 :]:
+        if not ln.startswith("|"):
+            break
+        rows.append([c.strip() for c in ln.strip().strip("|").split("|")])
+    return rows
+
+
+def test_table2_and_section5_occur_in_the_paper_text():
+    text = PAPER_TEXT.read_text(encoding="utf-8")
+    t = P.paper_tables()["tables"]
+    printed = _table_rows(text, "| Method | area |")
+    assert len(printed) == len(t["2"]["rows"])
+    for (key, row), cells in zip(t["2"]["rows"].items(), printed, strict=True):
+        assert cells[1] == f"area {key[-1]}", key
+        assert cells[2:] == [row["tau"], row["KB0"], row["gamma"], f"${row['A']}$", f"${row['B']}$"]
+    for key, row in t["sec5"]["rows"].items():
+        k = key[-1]
+        for name, printed in (
+            ("N", row["N"]),
+            ("D", row["D"]),
+            ("A", row["A"]),
+            ("B", row["B"]),
+        ):
+            assert f"${name}_{k}(s) = {printed}$" in text, (key, name)
+        assert f"$P_{{target,{k}}} = {row['P_target']}$" in text, key
+        assert (
+            f"$\\gamma_i = {row['gamma']},\\ \\tau = {row['tau']}\\ \\ K_{{B0,{k}}} = "
+            f"{row['KB0']}$" in text
+        ), key
+
+
+def test_text_numbers_occur_in_the_paper_text():
+    text = PAPER_TEXT.read_text(encoding="utf-8")
+    data = P.paper_tables()["text"]
+    sec6 = data["sec6"]
+    assert sec6["quote"] in text
+    assert sec6["grc"] in sec6["quote"] and sec6["gdb"] in sec6["quote"]
+    for name, (value, change) in data["case5"]["rows"].items():
+        latex = f"$T_{{{name[:2].lower()[1]}{name[2:]}}}$={value} ({change} change)"
+        assert latex in text, name
+    assert P.LITERAL_GRC == pytest.approx(0.1 / 60, rel=1e-15)  # "10% per minute"
+    for case in ("case1", "case2"):
+        assert data[case]["quote"] in text, case
+    c1 = data["case1"]
+    assert f"{c1['step']} step" in c1["quote"]
+    assert all(f"t={v}sec" in c1["quote"] for v in c1["times"])
+    assert f"{data['case2']['step']} step" in data["case2"]["quote"]
+    assert f"area-{data['case2']['area']}" in data["case2"]["quote"]
+    assert (P.STEP_TIME, P.CASE2_STEP) == (1.0, (1, 0.01))
+
+
+def test_section5_and_table2_agree_where_both_print():
+    t = P.paper_tables()["tables"]
+    for a in (1, 2):
+        s5, t2 = t["sec5"]["rows"][f"area{a}"], t["2"]["rows"][f"CDM-OPT.area{a}"]
+        assert (s5["A"], s5["B"], s5["KB0"]) == (t2["A"], t2["B"], t2["KB0"])
+        assert P.parse_vector(s5["gamma"]) == P.parse_vector(
+            t["2"]["rows"]["CDM-OPT.area1"]["gamma"]
+        )
+
+
+def test_the_simulated_system_is_table1():
+    t1 = P.paper_tables()["tables"]["1"]
+    col = {k: i for i, k in enumerate(t1["keys"])}
+    system = P.paper_system()
+    for area, row in zip(system.areas, (t1["rows"]["1"], t1["rows"]["2"]), strict=True):
+        for k in ("D", "M", "R", "Tg", "Tt"):
+            assert getattr(area, k) == float(row[col[k]]), k
+    assert system.tie_lines[0].T == float(t1["rows"]["1"][col["T12"]])
+
+
 def test_table_shapes():
     t = P.paper_tables()["tables"]
     assert len(t["4"]["rows"]) == 5 and all(len(r) == 12 for r in t["4"]["rows"].values())
     assert len(t["5"]["rows"]) == 16 and all(len(r) == 5 for r in t["5"]["rows"].values())
     assert len(t["6"]["rows"]) == 17 and all(len(r) == 12 for r in t["6"]["rows"].values())
     assert set(t["6"]["rows"]) == set(t["6"]["row_info"])
+
+
+def test_parse_vector_and_polynomial():
+    assert P.parse_vector("[25.33, 0.01 17.62, 9.88, 29.98]") == [25.33, 0.01, 17.62, 9.88, 29.98]
+    assert P.parse_polynomial("0.005334 S^4+0.805 S^3+0.1739 S^2+0.348 S") == [
+        0.005334,
+        0.805,
+        0.1739,
+        0.348,
+        0.0,
+    ]
+    for bad in ("", "[]", "[1, x]", "25.33, 0.01"):
+        with pytest.raises(ConfigError):
+            P.parse_vector(bad)
+    with pytest.raises(ConfigError):
+        P.parse_polynomial("2S+x")
 
 
 def test_parse_cell():

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import lfckit
-from lfckit.control.spec import IController, NoController, PIController, PIDController
+from lfckit.control import IController, NoController, PIController, PIDController
 from lfckit.sim import LoadSine, LoadStep, Scenario
 from lfckit.system.spec import GDB, GRC, Area, System, TieLine
 from reference_model import reference

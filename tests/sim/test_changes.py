@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from lfckit.control.spec import PIController
+from lfckit.control import PIController
 from lfckit.errors import ConfigError
 from lfckit.sim import LoadStep, Scenario
 from lfckit.sim.scenario import ParameterChange

@@ -7,7 +7,7 @@ import pytest
 from scipy import signal
 
 from lfckit.analysis import linearize, pade
-from lfckit.control.spec import NoController, PIController
+from lfckit.control import NoController, PIController
 from lfckit.sim.assemble import assemble
 from lfckit.sim.kernel_numpy import etd2_numpy
 from lfckit.sim.plan import delay_steps

@@ -8,7 +8,7 @@ import pytest
 
 import lfckit
 from lfckit.cli import main
-from lfckit.control.spec import IController, PIDController
+from lfckit.control import IController, PIDController
 from lfckit.errors import SimulationError
 from lfckit.sim import LoadStep, Scenario
 from lfckit.sim.simulate import Member, simulate_members

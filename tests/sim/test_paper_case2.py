@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import lfckit
-from lfckit.control.spec import CDMController, FuzzyPIPDController, IController, PIDController
+from lfckit.control import CDMController, FuzzyPIPDController, IController, PIDController
 from lfckit.sim import LoadStep, Scenario
 
 SC = Scenario(t_end=50.0, loads=[LoadStep(area=1, size=0.01, at=1.0)])

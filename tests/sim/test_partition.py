@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from lfckit.control.spec import PIController
+from lfckit.control import PIController
 from lfckit.sim import LoadStep, Scenario
 from lfckit.sim.assemble import assemble
 from lfckit.sim.kernel_numpy import etd2_numpy
@@ -98,7 +98,7 @@ def test_partitioned_dead_zones_match_numpy_twin():
         [Member(sysm, ctrl, sc)], partition=True, store=True, decimate=1, slopes={}
     )[0]
     np.testing.assert_allclose(r.y, y[:, 0, :], rtol=1e-9, atol=1e-13)
-    y0 = etd2_numpy(core, wp, wm, sc.dt, sc.n_steps, kink=False)
+    y0 = etd2_numpy(core, wp, wm, sc.dt, sc.n_steps, kink_terms=False)
     assert np.max(np.abs(y0[:, 0, :] - r.y)) > 1e-8  # the kink term was exercised
     assert any(v > 0 for n, v in r.channel_activity().items() if "gdb" in n)
 
@@ -108,7 +108,7 @@ def test_auto_partition_only_for_weak_coupling():
     derivative term feeds the neighbour's tie-line power into the governor with Kd·n/Tg:
     partitioned, the indices are off by ~1e-2 at 5 ms (dense: ~5e-4), so "auto" keeps the
     dense exact part for it and partitions the PI case."""
-    from lfckit.control.spec import PIDController
+    from lfckit.control import PIDController
 
     pi = PIController(kp=[0.02] * 3, ki=[0.2] * 3)
     pid = PIDController(kp=[0.2] * 3, ki=[0.2] * 3, kd=[0.1] * 3)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lfckit.control.spec import PIController, PIDController
+from lfckit.control import PIController, PIDController
 from lfckit.sim.assemble import assemble
 from lfckit.sim.plan import (
     channel_slopes,
@@ -71,3 +71,37 @@ def test_members_with_overflowing_discretisation_are_zeroed():
     plan.zero_members(bad)
     assert np.all(plan.phi_val[:, 1] == 0.0) and np.all(plan.g2_val[:, 1] == 0.0)
     assert np.any(plan.phi_val[:, 0] != 0.0)
+
+
+def test_kernel_args_are_contiguous_and_typed_alike():
+    """Every array of KernelArgs is C-contiguous and every field has the same numba type for
+    any system and controller, so the kernel compiles once (one specialisation, one cache
+    entry) for every batch."""
+    from lfckit.control import FuzzyPIPDController
+    from lfckit.sim.kernel import KernelArgs, etd2_batch
+
+    cores = list(_cores())
+    cores.append(
+        assemble(
+            [paper_two_area(grc=0.004, gdb="backlash")],
+            [FuzzyPIPDController(ke=[0.7, 0.4], kde=[0.3, 0.3], kpi=[3.4, 6.0], kpd=[2.2, 7.9])],
+        )
+    )
+    types = set()
+    for core in cores:
+        plan = make_plan(core, 0.005)
+        m = plan.phi_val.shape[1]
+        n = 20
+        w = np.zeros((1, n + 1, len(core.w_names)))
+        args = plan.kernel_args(w, w, n, members=np.arange(m)[::-1], store_every=2)
+        assert isinstance(args, KernelArgs)
+        for name, value in args._asdict().items():
+            if isinstance(value, np.ndarray):
+                assert value.flags.c_contiguous, name
+        assert args.store.shape == (n // 2 + 1, core.Sy.shape[1], m)
+        np.testing.assert_array_equal(args.phi_val, plan.phi_val[:, ::-1])
+        etd2_batch(args)
+        assert np.all(np.isfinite(args.integ)) and np.all(args.t_div == np.inf)
+        types.add(tuple(etd2_batch.signatures[-1]))
+    assert len(types) == 1
+    assert len(etd2_batch.signatures) == 1

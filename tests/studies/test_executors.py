@@ -14,6 +14,7 @@ import pandas as pd
 import pytest
 
 from lfckit.errors import ConfigError
+from lfckit.studies import RunTask, StudySpec, run_study
 from lfckit.studies.executors import (
     THREAD_ENV,
     DaskExecutor,
@@ -22,7 +23,6 @@ from lfckit.studies.executors import (
     make_executor,
     open_executor,
 )
-from lfckit.studies.study import RunTask, StudySpec, run_study
 
 STATS = ["optimizer", "runs", "min", "max", "mean", "std", "median", "best_run", "best_seed"]
 
@@ -203,10 +203,10 @@ def test_serial_pool_and_dask_give_identical_tables(tmp_path, dask_executor):
     with open_executor(workers=2) as pool:
         pooled = run_study(spec(), toy_run, tmp_path / "pool", executor=pool)
     dasked = run_study(spec(), toy_run, tmp_path / "dask", executor=dask_executor)
-    reference = serial.table3()[STATS]
+    reference = serial.statistics()[STATS]
     for other in (pooled, dasked):
         assert other.complete
-        table = other.table3()[STATS]
+        table = other.statistics()[STATS]
         pd.testing.assert_frame_equal(table, reference, check_exact=True)
         for col in ("min", "max", "mean", "std", "median"):  # bitwise
             assert table[col].to_numpy().tobytes() == reference[col].to_numpy().tobytes()

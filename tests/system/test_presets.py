@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from lfckit.analysis import linearize
-from lfckit.control.spec import IController, NoController
+from lfckit.control import IController, NoController
 from lfckit.sim.scenario import LoadStep, Scenario
 from lfckit.sim.simulate import Member, simulate_members
 from lfckit.system.presets import PRESETS, classic_two_area, thermal_hydro_gas_two_area

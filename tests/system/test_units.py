@@ -17,8 +17,8 @@ import pytest
 from pydantic import ValidationError
 from scipy import signal
 
-from lfckit.control.spec import NoController, PIDController
-from lfckit.sim.assemble import CH_SAT, assemble
+from lfckit.control import NoController, PIDController
+from lfckit.sim.assemble import assemble
 from lfckit.sim.kernel import etd2_batch
 from lfckit.sim.plan import make_plan
 from lfckit.sim.scenario import LoadStep, Scenario
@@ -34,63 +34,11 @@ def run_core(
 ) -> np.ndarray:
     """Integrate a one-member core with inputs ``w`` (n_steps+1, nw); return y (n, ny)."""
     plan = make_plan(core, dt, slopes)
-    n_steps = w.shape[0] - 1
-    ny = len(core.output_names)
-    nv = core.ch_kind.shape[0]
-    wp = np.ascontiguousarray(w[None])
-    wm = np.ascontiguousarray((w if w_minus is None else w_minus)[None])
-    store = np.zeros((n_steps + 1, ny, 1))
-    args = dict(
-        integ=np.zeros((1, ny, 4, 1)),
-        ymax=np.full((1, ny, 1), -np.inf),
-        ymin=np.full((1, ny, 1), np.inf),
-        t_last=np.full((1, ny, 1), -1.0),
-        yfin=np.zeros((1, ny, 1)),
-        active=np.zeros((nv, 1)),
-        t_div=np.full(1, np.inf),
-    )
-    etd2_batch(
-        plan.phi_val,
-        plan.g1_val,
-        plan.g2_val,
-        plan.phi_ptr,
-        plan.phi_idx,
-        plan.g_ptr,
-        plan.g_idx,
-        plan.z_ptr,
-        plan.z_idx,
-        plan.z_val,
-        plan.ch_kind,
-        plan.ch_zrow,
-        plan.ch_par,
-        plan.ch_order,
-        plan.ch_slope,
-        plan.y_ptr,
-        plan.y_idx,
-        plan.y_val,
-        wp,
-        wm,
-        np.zeros(1, dtype=np.int64),
-        np.zeros((core.nx, 1)),
-        dt,
-        n_steps,
-        np.zeros(1, dtype=np.int64),
-        np.array([n_steps]),
-        np.full(ny, 1e-5),
-        1,
-        store,
-        1e6,
-        plan.rule_table,
-        plan.fuzzy_mode,
-        args["integ"],
-        args["ymax"],
-        args["ymin"],
-        args["t_last"],
-        args["yfin"],
-        args["active"],
-        args["t_div"],
-    )
-    return store[:, :, 0]
+    wm = w if w_minus is None else w_minus
+    band = np.full(len(core.output_names), 1e-5)
+    args = plan.kernel_args(w[None], wm[None], w.shape[0] - 1, band=band, store_every=1, xmax=1e6)
+    etd2_batch(args)
+    return args.store[:, :, 0]
 
 
 def step_input(n_steps: int, nw: int, col: int, at_step: int = 0) -> tuple[np.ndarray, ...]:
@@ -197,7 +145,7 @@ def test_unit_grc_limits_the_gate_rate():
         units=[dict(type="hydro", R=BIG_R, Rt=5.75 * BIG_R, Tr=5.0, Tg=0.2, Tw=1.0, grc=rate)],
     )
     dt = 0.002
-    _, core, y = open_loop_step(area, dt, 10.0, {CH_SAT: 0.0})  # binding regime exact
+    _, core, y = open_loop_step(area, dt, 10.0, {"saturation": 0.0})  # binding regime exact
     gate = y[:, core.output_names.index("pg1")]
     slope = np.diff(gate) / dt
     assert slope.max() <= rate * (1 + 1e-9)

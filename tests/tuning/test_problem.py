@@ -12,8 +12,8 @@ import lfckit
 from lfckit.config.case import case_from_dict
 from lfckit.control import CDMController, PIDController
 from lfckit.errors import ConfigError
-from lfckit.tuning.problem import TuningProblem, failure_penalty, hf_gain
-from lfckit.studies.study import RunTask, execute_task
+from lfckit.studies import RunTask, execute_task
+from lfckit.tuning.problem import TuningProblem, failure_penalty
 from lfckit.tuning.tune import tune, tune_run
 
 PAPER_GAMMA = [25.33, 0.01, 17.62, 9.88, 29.98]
@@ -73,7 +73,7 @@ def test_expansion_and_broadcast():
     np.testing.assert_array_equal(p.lower, 0.0)
     np.testing.assert_array_equal(p.upper, 10.0)
     q = TuningProblem.from_case(cdm_case())
-    assert q.names == ("gamma1", "gamma2", "gamma3", "gamma4", "gamma5", "tau", "kb01", "kb02")
+    assert q.names == ("gamma1", "gamma2", "gamma3", "gamma4", "gamma5", "tau", "kb0[1]", "kb0[2]")
     np.testing.assert_array_equal(q.lower, [0.01] * 5 + [0.1, 1.0, 1.0])
     np.testing.assert_array_equal(q.upper, [30.0] * 5 + [3.0, 60.0, 60.0])
 
@@ -140,7 +140,7 @@ def test_cdm_controller_designed_on_nominal_system():
     # the paper's Table 2, area 1: Ac = 0.0014 s² + 2.0318 s, Bc = 6.9261 s² + 12.4314 s + 20.5126
     np.testing.assert_allclose(c.ac[0], [0.0014, 2.0318, 0.0], rtol=0.05, atol=1e-12)
     np.testing.assert_allclose(c.bc[0], [6.9261, 12.4314, 20.5126], rtol=0.01)
-    assert hf_gain(c) == pytest.approx(max(b[0] / a[0] for a, b in zip(c.ac, c.bc)))
+    assert c.hf_gain() == pytest.approx(max(b[0] / a[0] for a, b in zip(c.ac, c.bc)))
 
 
 # ---------------------------------------------------------------- the objective

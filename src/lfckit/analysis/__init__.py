@@ -37,29 +37,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from math import factorial
 from typing import Any, Literal
 
 import numpy as np
 
-from lfckit.control.spec import (
-    CDMController,
-    FuzzyPIPDController,
-    IController,
-    NoController,
-    PIController,
-    PIDController,
-)
+from lfckit.control import NoController
 from lfckit.errors import ConfigError
-from lfckit.sim.assemble import (
-    CH_BACKLASH,
-    CH_DEADZONE,
-    CH_DELAY,
-    CH_FUZZY,
-    CH_SAT,
-    LinearCore,
-    assemble,
-)
+from lfckit.sim.assemble import LinearCore, assemble
+from lfckit.sim.channels import KINDS, pade
 from lfckit.system.spec import System
 
 __all__ = [
@@ -150,52 +135,6 @@ class LinearModel:
             ) from None
 
 
-def pade(tau: float, order: int) -> tuple[np.ndarray, np.ndarray]:
-    r"""Padé approximation of ``e^{−τ s}`` of order (n, n), as (num, den) in descending powers.
-
-    .. math:: e^{-\tau s} \approx \frac{\sum_k (-1)^k c_k (\tau s)^k}{\sum_k c_k (\tau s)^k},
-              \qquad c_k = \frac{(2n-k)!\, n!}{(2n)!\, k!\, (n-k)!}
-
-    Examples
-    --------
-    >>> num, den = pade(0.1, 1)
-    >>> num.round(3), den.round(3)
-    (array([-0.05,  1.  ]), array([0.05, 1.  ]))
-    """
-    if order < 1:
-        raise ConfigError(f"pade_order must be >= 1, got {order}", field="pade_order")
-    n = order
-    c = [
-        factorial(2 * n - k) * factorial(n) / (factorial(2 * n) * factorial(k) * factorial(n - k))
-        for k in range(n + 1)
-    ]
-    num = np.array([(-1) ** k * c[k] * tau**k for k in range(n, -1, -1)])
-    den = np.array([c[k] * tau**k for k in range(n, -1, -1)])
-    return num, den
-
-
-def _pade_ss(tau: float, order: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
-    from scipy.signal import tf2ss
-
-    num, den = pade(tau, order)
-    a, b, c, d = tf2ss(num, den)
-    return a, b[:, 0], c[0], float(d[0, 0])
-
-
-def _fuzzy_gradient(core: LinearCore) -> tuple[float, float]:
-    from lfckit.control._fuzzy_kernel import fuzzy_infer
-
-    f = getattr(fuzzy_infer, "py_func", fuzzy_infer)
-    h = 1e-5
-
-    def val(a: float, b: float) -> float:
-        return float(f(a, b, core.rule_table, core.fuzzy_mode))
-
-    g1 = (val(h, 0.0) - val(-h, 0.0)) / (2 * h)
-    g2 = (val(0.0, h) - val(0.0, -h)) / (2 * h)
-    return g1, g2
-
-
 def linear_model_of(
     core: LinearCore, *, nonlinear: Nonlinear = "removed", pade_order: int = 3, member: int = 0
 ) -> LinearModel:
@@ -207,17 +146,19 @@ def linear_model_of(
     A0, Bv, Bw = core.A[member], core.Bv[member], core.Bw[member]
     Sz, Sy, par = core.Sz[member], core.Sy[member], core.ch_par[member]
     nx, nw, nv = A0.shape[0], Bw.shape[1], Bv.shape[1]
-    delays = {
-        int(k): float(par[k, 0]) for k in range(nv) if core.ch_kind[k] == CH_DELAY and par[k, 0] > 0
+    n_in = np.diff(np.append(core.ch_zrow, Sz.shape[0]))
+    # each channel as a linear system z -> v (lfckit.sim.channels: the kind's linearisation)
+    lins = {
+        int(k): KINDS[core.ch_kind[k]].linearise(par[k], nonlinear, pade_order, core)
+        for k in core.ch_order
     }
-    n_p = pade_order * len(delays)
+    n_p = sum(lin.a.shape[0] for lin in lins.values())
     na = nx + n_p
     # V[k] expresses v_k over [x_aug; w]
     V = np.zeros((nv, na + nw))
     Ap = np.zeros((n_p, na + nw))
     p_names: list[str] = []
     p0 = nx
-    n_in = np.diff(np.append(core.ch_zrow, Sz.shape[0]))
 
     def lift(row: np.ndarray) -> np.ndarray:
         out = np.zeros(na + nw)
@@ -226,31 +167,19 @@ def linear_model_of(
         return out + row[nx + nw :] @ V
 
     for k in core.ch_order:
-        kind = int(core.ch_kind[k])
+        lin = lins[int(k)]
         r0 = core.ch_zrow[k]
         zs = [lift(Sz[r0 + q]) for q in range(n_in[k])]
-        if kind == CH_SAT:
-            V[k] = zs[0]
-        elif kind in (CH_DEADZONE, CH_BACKLASH):
-            V[k] = zs[0] if nonlinear == "removed" else 0.0
-        elif kind == CH_FUZZY:
-            g1, g2 = _fuzzy_gradient(core)
-            V[k] = g1 * zs[0] + g2 * zs[1]
-        elif kind == CH_DELAY:
-            if int(k) not in delays:
-                V[k] = zs[0]
-                continue
-            a, b, c, d = _pade_ss(delays[int(k)], pade_order)
-            sl = slice(p0 - nx, p0 - nx + pade_order)
-            for r in range(pade_order):
-                Ap[sl.start + r, p0 : p0 + pade_order] = a[r]
-                Ap[sl.start + r] += b[r] * zs[0]
-            V[k] = d * zs[0]
-            V[k, p0 : p0 + pade_order] += c
-            p_names += [f"{core.ch_names[k]}.pade{r + 1}" for r in range(pade_order)]
-            p0 += pade_order
-        else:  # pragma: no cover
-            raise ConfigError(f"cannot linearise channel kind {kind}")
+        n = lin.a.shape[0]
+        for r in range(n):  # internal states ξ' = a ξ + b z
+            Ap[p0 - nx + r, p0 : p0 + n] = lin.a[r]
+            for q in range(n_in[k]):
+                Ap[p0 - nx + r] += lin.b[r, q] * zs[q]
+        terms = [g * z for g, z in zip(lin.d, zs, strict=True) if g != 0.0]
+        V[k] = sum(terms[1:], terms[0]) if terms else 0.0
+        V[k, p0 : p0 + n] += lin.c
+        p_names += [f"{core.ch_names[k]}.{lin.state}{r + 1}" for r in range(n)]
+        p0 += n
     full = np.zeros((nx, na + nw))
     full[:, :nx] = A0
     full[:, na:] = Bw
@@ -273,8 +202,6 @@ def linear_model_of(
 
 
 def _system_and_controller(case: Any, controller: Any) -> tuple[System, Any]:
-    from lfckit.sim._cdm_bridge import resolve_controller
-
     if isinstance(case, System):
         system = case
         ctrl = NoController() if controller is None else controller
@@ -283,8 +210,8 @@ def _system_and_controller(case: Any, controller: Any) -> tuple[System, Any]:
 
         system = apply_changes(case.system, case.scenario)
         ctrl = case.controller if controller is None else controller
-        return system, resolve_controller(case.system, ctrl)
-    return system, resolve_controller(system, ctrl)
+        return system, ctrl.for_simulation(case.system)
+    return system, ctrl.for_simulation(system)
 
 
 def linearize(
@@ -337,39 +264,13 @@ def controller_transfer_functions(case: Any, controller: Any = None) -> list[Any
     The sign is included (negative feedback): PID ``−(Kp + Ki/s + Kd n s/(s + n))``, CDM
     ``−Bc/Ac``; the fuzzy PI-PD controller is linearised at the origin of its surface,
     ``(K_PI/s + K_PD)(g_e (−Ke) + g_ė (−Kde) D(s))`` with D(s) = s (ideal, improper) or
-    n s/(s + n).
+    n s/(s + n). Each comes from the controller's
+    :meth:`~lfckit.control.Controller.transfer_function`.
     """
     import control
 
     system, ctrl = _system_and_controller(case, controller)
-    na = system.n_areas
-    s = control.tf("s")
-    out = []
-    if isinstance(ctrl, NoController):
-        return [control.tf([0.0], [1.0]) for _ in range(na)]
-    if isinstance(ctrl, (IController, PIController, PIDController)):
-        v = ctrl.per_area_values(na)
-        for i in range(na):
-            k = v.get("kp", [0.0] * na)[i] + v["ki"][i] / s
-            if isinstance(ctrl, PIDController):
-                k = k + v["kd"][i] * ctrl.n * s / (s + ctrl.n)
-            out.append(-k)
-        return out
-    if isinstance(ctrl, CDMController):
-        return [
-            control.tf(-np.asarray(ctrl.bc[i], float), np.asarray(ctrl.ac[i], float))
-            for i in range(na)
-        ]
-    if isinstance(ctrl, FuzzyPIPDController):
-        core = assemble([system], [ctrl], outputs=["u1"])
-        g1, g2 = _fuzzy_gradient(core)
-        v = ctrl.per_area_values(na)
-        for i in range(na):
-            dd = s if ctrl.derivative == "ideal" else ctrl.n * s / (s + ctrl.n)
-            lin = g1 * (-v["ke"][i]) + g2 * (-v["kde"][i]) * dd
-            out.append((v["kpi"][i] / s + v["kpd"][i]) * lin)
-        return out
-    raise ConfigError(f"unsupported controller type {type(ctrl).__name__}", field="controller.type")
+    return [control.tf(*ctrl.transfer_function(system, i + 1)) for i in range(system.n_areas)]
 
 
 @dataclass(frozen=True)

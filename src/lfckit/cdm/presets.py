@@ -3,71 +3,35 @@
 Source: Heidary & Rastegar, "A novel computational technique using coefficient diagram method
 for load frequency control in an interconnected power system", section 5, **Table 2**
 ("CDM controller with and without WCA optimum values for two-area power system") and the
-polynomials printed above it. Polynomials are descending-power lists (``[a_n, ..., a_0]``),
-i.e. the paper's ``A_1(s) = 2.0318 S + 0.0014 S^2`` is ``[0.0014, 2.0318, 0.0]``.
+polynomials printed above it. The numbers are read from the one transcription of the paper,
+``lfckit/experiments/data/paper_tables.json`` (tables ``"2"`` and ``"sec5"``, through
+:mod:`lfckit._paper_data`); nothing is typed here. Polynomials are descending-power lists
+(``[a_n, ..., a_0]``), i.e. the paper's ``A_1(s) = 2.0318 S + 0.0014 S^2`` is
+``[0.0014, 2.0318, 0.0]``.
 
 Each function returns a fresh dict of lists, so callers may modify what they get.
 Values are exactly as printed, misprints included; the misprints and the facts checked
-against them are listed in the docstrings and tested in ``tests/cdm/test_paper.py``.
+against them are listed in the docstrings and tested in ``tests/cdm/test_cdm_paper.py``.
 """
 
 from __future__ import annotations
 
-import copy
 from typing import Any
+
+from lfckit._paper_data import paper_tables, parse_polynomial, parse_vector
 
 __all__ = ["paper_printed_polynomials", "table2_cdm_opt", "table2_cdm_ref26"]
 
-_CDM_OPT: dict[str, Any] = {
-    "method": "CDM-OPT",
-    "source": "Heidary & Rastegar, Table 2 (WCA optimum)",
-    "tau": 0.8832,
-    "gamma": [25.33, 0.01, 17.62, 9.88, 29.98],
-    "areas": [
-        {"area": 1, "kb0": 20.5126, "ac": [0.0014, 2.0318, 0.0], "bc": [6.9261, 12.4314, 20.5126]},
-        {"area": 2, "kb0": 39.9347, "ac": [0.0027, 3.9521, 0.0], "bc": [11.917, 23.1225, 39.9347]},
-    ],
-}
+_SOURCE = "Heidary & Rastegar"
 
-_CDM_REF26: dict[str, Any] = {
-    "method": "CDM",
-    "source": "Heidary & Rastegar, Table 2, classical CDM of their Ref. [26]",
-    "tau": 2.0,
-    "areas": [
-        {
-            "area": 1,
-            "kb0": 40.0,
-            "gamma": [1.0, 6.5, 1.5, 2.7, 72.0],
-            "ac": [2.0, 150.0, 0.0],
-            "bc": [100.0, 69.0, 40.0],
-        },
-        {
-            "area": 2,
-            "kb0": 32.0,
-            "gamma": [1.0, 6.4, 2.3, 1.53, 3.5],
-            "ac": [3.0, 60.0, 0.0],
-            "bc": [100.0, 54.0, 32.0],
-        },
-    ],
-}
 
-_PRINTED: dict[str, Any] = {
-    "source": "Heidary & Rastegar, section 5, polynomials printed beside Table 2",
-    "areas": [
-        {
-            "area": 1,
-            "N": [0.3483, 1.256],
-            "D": [0.005334, 0.805, 0.1739, 0.348, 0.0],
-            "P_target": [0.000000732, 0.001, 0.054, 0.276, 0.0793, 2.276, 2.57],
-        },
-        {
-            "area": 2,
-            "N": [0.3827, 1.256],
-            "D": [0.00532, 0.10127, 0.2097, 0.382, 0.0],
-            "P_target": [0.000001789, 0.0026, 0.133, 0.673, 0.193, 5.540, 6.27],
-        },
-    ],
-}
+def _table2_area(row: dict[str, str], area: int) -> dict[str, Any]:
+    return {
+        "area": area,
+        "kb0": float(row["KB0"]),
+        "ac": parse_polynomial(row["A"]),
+        "bc": parse_polynomial(row["B"]),
+    }
 
 
 def table2_cdm_opt() -> dict[str, Any]:
@@ -86,7 +50,15 @@ def table2_cdm_opt() -> dict[str, Any]:
     (:func:`lfckit.cdm.paper_cdm_opt_design`) gives a2 = 0.001374 and 0.002680, which round
     to the printed values; the other coefficients it reproduces within 0.2 %.
     """
-    return copy.deepcopy(_CDM_OPT)
+    rows = paper_tables()["tables"]["2"]["rows"]
+    first = rows["CDM-OPT.area1"]  # τ and γ are printed once, in the area-1 row
+    return {
+        "method": "CDM-OPT",
+        "source": f"{_SOURCE}, Table 2 (WCA optimum)",
+        "tau": float(first["tau"]),
+        "gamma": parse_vector(first["gamma"]),
+        "areas": [_table2_area(rows[f"CDM-OPT.area{a}"], a) for a in (1, 2)],
+    }
 
 
 def table2_cdm_ref26() -> dict[str, Any]:
@@ -106,7 +78,25 @@ def table2_cdm_ref26() -> dict[str, Any]:
     [0.94, 6.88, 2.38, 1.39, 3.63] (area 2): the printed area-1 γ_5 = 72 reads as a misprint
     of about 7.
     """
-    return copy.deepcopy(_CDM_REF26)
+    rows = paper_tables()["tables"]["2"]["rows"]
+    areas = []
+    for a in (1, 2):
+        row = rows[f"CDM.area{a}"]
+        areas.append(
+            {
+                "area": a,
+                "kb0": float(row["KB0"]),
+                "gamma": parse_vector(row["gamma"]),
+                "ac": parse_polynomial(row["A"]),
+                "bc": parse_polynomial(row["B"]),
+            }
+        )
+    return {
+        "method": "CDM",
+        "source": f"{_SOURCE}, Table 2, classical CDM of their Ref. [26]",
+        "tau": float(rows["CDM.area1"]["tau"]),
+        "areas": areas,
+    }
 
 
 def paper_printed_polynomials() -> dict[str, Any]:
@@ -126,4 +116,14 @@ def paper_printed_polynomials() -> dict[str, Any]:
     50.18). Being nearly a scaled copy they keep γ_2 ≈ 0.01 and are not Hurwitz (a root
     pair ≈ 0.923 ± 2.63j).
     """
-    return copy.deepcopy(_PRINTED)
+    rows = paper_tables()["tables"]["sec5"]["rows"]
+    return {
+        "source": f"{_SOURCE}, section 5, polynomials printed beside Table 2",
+        "areas": [
+            {
+                "area": a,
+                **{k: parse_polynomial(rows[f"area{a}"][k]) for k in ("N", "D", "P_target")},
+            }
+            for a in (1, 2)
+        ],
+    }

@@ -160,7 +160,7 @@ def _cmd_check(args: argparse.Namespace) -> int:
 
 
 def _coupled_eigenvalues(case: Any, t2: dict[str, Any]) -> np.ndarray:
-    from lfckit.control.spec import CDMController
+    from lfckit.control import CDMController
     from lfckit.sim.assemble import assemble
     from lfckit.system.spec import Area, System
 

@@ -19,14 +19,14 @@ def _check_writable(out: Path) -> None:
 def _cmd_study(args: argparse.Namespace) -> int:
     from lfckit.errors import ConfigError
     from lfckit.plotting import save_figure
-    from lfckit.studies.executors import open_executor
-    from lfckit.studies.study import (
+    from lfckit.studies import (
         file_digest,
         load_study,
         plot_convergence,
         print_progress,
         run_study,
     )
+    from lfckit.studies.executors import open_executor
     from lfckit.tuning.tune import tune_run
 
     spec = load_study(args.study)
@@ -75,7 +75,7 @@ def _cmd_study(args: argparse.Namespace) -> int:
             progress=print_progress(sys.stderr),
             extra_hash=extra,
         )
-    table = res.table3()
+    table = res.statistics()
     print(table.to_string(index=False))
     if res.records:
         save_figure(plot_convergence(res), out / "convergence.png")

@@ -1,46 +1,45 @@
 """Case files (TOML): what to simulate, with which controller, on which scenario.
 
 A case file has the tables ``[system]``, ``[controller]``, ``[scenario]``, ``[metrics]`` and,
-for tuning, ``[tune]``. Unknown keys, wrong types and non-physical values are errors that name
-the file, the field and the reason. Areas and list entries are numbered from 1 in messages.
+for tuning, ``[tune]``; a top-level ``plugins = ["file.py", ...]`` names Python files that
+register their own controller or device types (:mod:`lfckit.config.plugins`). Unknown keys,
+wrong types and non-physical values are errors that name the file, the field and the reason.
+Areas and list entries are numbered from 1 in messages.
 """
 
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Annotated, Any, Literal, Self
 
-from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from lfckit.control.spec import ControllerSpec, NoController
+from lfckit.config.areas import check_area
+from lfckit.config.errors import pydantic_error, register_union_tags
+from lfckit.config.plugins import load_plugins
+from lfckit.config.toml import read_toml
+from lfckit.control import ControllerSpec, NoController, parse_controller
 from lfckit.errors import ConfigError
 from lfckit.sim.scenario import Scenario
+from lfckit.system.devices import parse_device
 from lfckit.system.presets import PRESETS, get_preset
 from lfckit.system.spec import GDB, GRC, Area, System, TieLine
 
-__all__ = ["Case", "MetricsSpec", "case_from_dict", "load_case", "pydantic_error"]
+__all__ = ["Case", "MetricsSpec", "case_from_dict", "load_case"]
 
 _FROZEN = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+# controller, unit and device tables are validated by the class their tag names in their
+# registry (lfckit.control.registry, lfckit.system.units.registry,
+# lfckit.system.devices.registry): their tags never appear in error locations
 _TAGS = {
-    "none",
-    "i",
-    "pi",
-    "pid",
-    "cdm",
-    "fuzzy-pi-pd",
     "step",
     "sine",
     "random",
     "series",
     "wind",
     "pv",
-    "thermal",
-    "reheat",
-    "hydro",
-    "gas",
 }
 
 
@@ -77,6 +76,7 @@ class _SystemSection(BaseModel):
     gdb: GDB | Literal["none"] | None = None
     areas: list[dict[str, Any]] | None = None
     tie_lines: list[dict[str, Any]] | None = None
+    devices: list[dict[str, Any]] | None = None
 
     @model_validator(mode="after")
     def _check(self) -> Self:
@@ -89,6 +89,7 @@ class _SystemSection(BaseModel):
         return self
 
     def build(self) -> System:
+        devs = self._devices()
         if self.preset is not None:
             sysm = get_preset(self.preset)
             if self.grc is not None or self.gdb is not None:
@@ -105,6 +106,11 @@ class _SystemSection(BaseModel):
                         d["gdb"] = gdb
                     areas.append(Area.model_validate(d))
                 sysm = System(areas=areas, tie_lines=list(sysm.tie_lines))
+            if devs:
+                try:
+                    sysm = System(areas=sysm.areas, tie_lines=sysm.tie_lines, devices=devs)
+                except ValidationError as exc:
+                    raise pydantic_error(exc, prefix="system") from None
             return sysm
         areas, tls = [], []
         for k, a in enumerate(self.areas or []):
@@ -118,9 +124,21 @@ class _SystemSection(BaseModel):
             except ValidationError as exc:
                 raise pydantic_error(exc, prefix=f"system.tie_lines[{k + 1}]") from None
         try:
-            return System(areas=areas, tie_lines=tls)
+            return System(areas=areas, tie_lines=tls, devices=devs)
         except ValidationError as exc:
             raise pydantic_error(exc, prefix="system") from None
+
+    def _devices(self) -> list[Any]:
+        """The ``[[system.devices]]`` tables, each validated by its registered type."""
+        out = []
+        for k, d in enumerate(self.devices or []):
+            try:
+                out.append(parse_device(d))
+            except ValidationError as exc:
+                raise pydantic_error(exc, prefix=f"system.devices[{k + 1}]") from None
+            except ValueError as exc:  # a missing or unknown type tag
+                raise ConfigError(str(exc), field=f"system.devices[{k + 1}].type") from None
+        return out
 
 
 class _CaseModel(BaseModel):
@@ -128,6 +146,7 @@ class _CaseModel(BaseModel):
     name: str | None = None
     description: str | None = None
     system: _SystemSection
+    plugins: list[str] = Field(default_factory=list)
     controller: ControllerSpec = Field(default_factory=NoController)
     scenario: Scenario = Field(default_factory=Scenario)
     metrics: MetricsSpec = Field(default_factory=MetricsSpec)
@@ -158,46 +177,19 @@ class Case:
         return replace(self, controller=controller)
 
 
-def _loc(loc: tuple[Any, ...]) -> str:
-    parts: list[str] = []
-    for p in loc:
-        if isinstance(p, int):
-            parts.append(f"[{p + 1}]")
-        elif isinstance(p, str) and p in _TAGS:
-            continue
-        elif isinstance(p, str) and (p.startswith("function-") or p.endswith("]")):
-            continue
-        else:
-            parts.append(("." if parts else "") + p)
-    return "".join(parts)
-
-
-def pydantic_error(
-    exc: ValidationError, *, prefix: str = "", source: str | None = None
-) -> ConfigError:
-    """Turn the first error of a pydantic ValidationError into a one-line ConfigError."""
-    err = exc.errors()[0]
-    field = _loc(tuple(err.get("loc", ())))
-    if prefix:
-        field = f"{prefix}.{field}" if field else prefix
-    msg = err.get("msg", "invalid value")
-    msg = msg.removeprefix("Value error, ").replace("Input should be ", "must be ")
-    typ = err.get("type", "")
-    if typ == "extra_forbidden":
-        msg = "unknown key"
-    elif typ == "missing":
-        msg = "missing required key"
-    elif "input" in err and typ not in ("union_tag_invalid",):
-        inp = err["input"]
-        if not isinstance(inp, (dict, list)) or len(repr(inp)) < 60:
-            msg = f"{msg} (got {inp!r})"
-    return ConfigError(msg, field=field or None, source=source)
+# pydantic reports errors inside a tagged-union member with its tag in the location
+register_union_tags(_TAGS)
 
 
 def case_from_dict(
     data: dict[str, Any], *, source: str | None = None, base_dir: Path | None = None
 ) -> Case:
-    """Validate a case given as a dict (the parsed TOML)."""
+    """Validate a case given as a dict (the parsed TOML).
+
+    The files in ``plugins`` (relative to ``base_dir``) are imported first
+    (:mod:`lfckit.config.plugins`), so the types they register are valid in the case.
+    """
+    load_plugins(data.get("plugins"), base_dir=base_dir, source=source)
     try:
         model = _CaseModel.model_validate(data)
         system = model.system.build()
@@ -211,19 +203,10 @@ def case_from_dict(
     except ValueError as exc:
         raise ConfigError(str(exc), field="controller", source=source) from None
     for k, ld in enumerate(model.scenario.loads):
-        if ld.area > n:
-            raise ConfigError(
-                f"refers to area {ld.area}, but the system has {n} area(s)",
-                field=f"scenario.loads[{k + 1}].area",
-                source=source,
-            )
+        check_area(ld.area, n, field=f"scenario.loads[{k + 1}].area", source=source)
     for k, ch in enumerate(model.scenario.changes):
-        if ch.area is not None and ch.area > n:
-            raise ConfigError(
-                f"refers to area {ch.area}, but the system has {n} area(s)",
-                field=f"scenario.changes[{k + 1}].area",
-                source=source,
-            )
+        if ch.area is not None:
+            check_area(ch.area, n, field=f"scenario.changes[{k + 1}].area", source=source)
     for w in ([model.metrics.window] if model.metrics.window else []) + model.metrics.windows:
         if w[1] > model.scenario.t_end + 1e-9:
             raise ConfigError(
@@ -243,29 +226,6 @@ def case_from_dict(
     )
 
 
-def read_toml(path: str | Path) -> dict[str, Any]:
-    """Read a TOML file with clear errors for missing, unreadable or malformed files."""
-    p = Path(path)
-    if p.is_dir():
-        raise ConfigError("is a directory, not a TOML file", source=str(p))
-    try:
-        raw = p.read_bytes()
-    except FileNotFoundError:
-        raise ConfigError("file not found", source=str(p)) from None
-    except OSError as exc:
-        raise ConfigError(f"cannot read file ({exc.strerror})", source=str(p)) from None
-    if not raw.strip():
-        raise ConfigError("file is empty", source=str(p))
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise ConfigError(f"not UTF-8 text (byte {exc.start})", source=str(p)) from None
-    try:
-        return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"invalid TOML: {exc}", source=str(p)) from None
-
-
 def load_case(path: str | Path) -> Case:
     """Load and validate a case file.
 
@@ -283,12 +243,6 @@ def load_case(path: str | Path) -> Case:
     return case_from_dict(data, source=str(p), base_dir=p.parent)
 
 
-_CONTROLLER_ADAPTER: TypeAdapter[Any] = TypeAdapter(ControllerSpec)
-
-
 def controller_from_dict(data: dict[str, Any], *, source: str | None = None) -> Any:
-    """Validate a controller table."""
-    try:
-        return _CONTROLLER_ADAPTER.validate_python(data)
-    except ValidationError as exc:
-        raise pydantic_error(exc, prefix="controller", source=source) from None
+    """Validate a controller table (:func:`lfckit.control.parse_controller`)."""
+    return parse_controller(data, field="controller", source=source)

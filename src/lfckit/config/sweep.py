@@ -1,108 +1,57 @@
-"""Parameter sweeps: run many variants of one case as one batch (``lfckit simulate --sweep``)."""
+"""Parameter sweeps: run many variants of one case as one batch (``lfckit simulate --sweep``).
+
+A sweep CSV has a header of parameter addresses (:mod:`lfckit.config.address`: ``kp1``,
+``kb0[2]``, ``Tg2``, ``Tw1.2``, ``gamma[3]``, ``K[1.1]`` …) and one row of values per variant.
+"""
 
 from __future__ import annotations
 
 import csv
-import math
-import re
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
-from pydantic import ValidationError
-
-from lfckit.config.case import Case, controller_from_dict, pydantic_error
+from lfckit.config.address import Address, apply_values, parse_address
+from lfckit.config.case import Case
 from lfckit.errors import ConfigError
-from lfckit.sim.scenario import AREA_PARAMS, UNIT_PARAMS, ParameterChange, Scenario
-from lfckit.sim.simulate import apply_changes
 
 __all__ = ["apply_parameters", "read_sweep", "run_sweep"]
 
-_COL = re.compile(r"^([A-Za-z_]+?)(\d+)(?:\.(\d+))?$")
-
 
 def apply_parameters(case: Case, values: dict[str, float], *, source: str | None = None) -> Case:
-    """A copy of ``case`` with per-area parameters set, e.g. ``{"kp1": 3.9, "Tg2": 0.07}``.
+    """A copy of ``case`` with parameters set, e.g. ``{"kp1": 3.9, "Tg2": 0.07}``.
 
-    Controller parameters are the controller's per-area lists (``kp``, ``ki``, ``kd``, ``ke``,
-    ``kde``, ``kpi``, ``kpd``, ``kb0`` …); system parameters are ``D, M, R, B, Tg, Tt``, and in
-    an area with several units any unit parameter (``Tw1`` = Tw of every unit of area 1 that
-    has it, ``Tw1.2`` = of its unit 2; see :class:`lfckit.sim.scenario.ParameterChange`).
+    Every key is a parameter address (:mod:`lfckit.config.address`): a controller parameter
+    per area (``kp1``, ``kb0[1]``), shared (``tau``) or a vector component (``gamma[3]``); an
+    area parameter (``D2``, ``Tg2``); a unit parameter (``Tw1`` = Tw of every unit of area 1
+    that has it, ``Tw1.2`` = of its unit 2) or a device parameter (``K[1.1]``). A key without
+    an area sets every area. The values are set in the order given.
+
+    Raises
+    ------
+    ConfigError
+        ``column '<key>': <reason>`` for an unknown name, an index the name does not take, a
+        value that is not finite or one the model rejects.
     """
-    n = case.system.n_areas
-    ctrl = case.controller
-    cdata = ctrl.model_dump()
-    per_area = set(getattr(ctrl, "per_area", ())) | (
-        {"kb0"} if cdata.get("kb0") is not None else set()
-    )
-    system = case.system
-    changed_ctrl = False
+    addrs: dict[Address, tuple[str, float]] = {}
     for name, value in values.items():
-        m = _COL.match(name)
-        if not m:
+        try:
+            addr = parse_address(name, case)
+        except ConfigError as exc:
+            raise ConfigError(f"column {name!r}: {exc.reason}", source=source) from None
+        if addr in addrs:
             raise ConfigError(
-                f"column {name!r} must be a parameter name followed by an area number, e.g. "
-                f"kp1 (a unit parameter may add the unit: Tw1.2)",
-                source=source,
+                f"columns {addrs[addr][0]!r} and {name!r} set the same parameter", source=source
             )
-        par, area = m.group(1), int(m.group(2))
-        unit = int(m.group(3)) if m.group(3) else None
-        if not 1 <= area <= n:
-            raise ConfigError(
-                f"column {name!r} refers to area {area}, but the system has {n}", source=source
-            )
-        if not isinstance(value, (int, float)) or not math.isfinite(value):
-            raise ConfigError(
-                f"column {name!r}: value {value!r} is not a finite number", source=source
-            )
-        if unit is not None and par in per_area:
-            raise ConfigError(
-                f"column {name!r}: {par} is a controller parameter, per area only (no unit number)",
-                source=source,
-            )
-        if unit is not None and par not in UNIT_PARAMS:
-            raise ConfigError(
-                f"column {name!r}: {par} is not a unit parameter; unit "
-                f"parameters are {', '.join(UNIT_PARAMS)}",
-                source=source,
-            )
-        if par in UNIT_PARAMS and (unit is not None or system.areas[area - 1].units is not None):
-            try:
-                change = ParameterChange(param=par, area=area, unit=unit, set=float(value))
-            except ValidationError as exc:
-                err = pydantic_error(exc)
-                raise ConfigError(f"column {name!r}: {err.reason}", source=source) from None
-            try:
-                system = apply_changes(system, Scenario(changes=[change]))
-            except ConfigError as exc:
-                raise ConfigError(f"column {name!r}: {exc.reason}", source=source) from None
-            continue
-        if par in per_area:
-            cur = cdata[par]
-            lst = [cur] * n if isinstance(cur, (int, float)) else list(cur)
-            lst[area - 1] = float(value)
-            cdata[par] = lst
-            changed_ctrl = True
-        elif par in AREA_PARAMS:
-            try:
-                system = system.with_area(area, **{par: float(value)})
-            except ValidationError as exc:
-                err = pydantic_error(exc)
-                raise ConfigError(f"column {name!r}: {err.reason}", source=source) from None
-        else:
-            valid = (
-                sorted(per_area)
-                + list(AREA_PARAMS)
-                + [p for p in UNIT_PARAMS if p not in AREA_PARAMS]
-            )
-            raise ConfigError(
-                f"column {name!r} names no parameter of this case; valid names (with an area "
-                f"number): {', '.join(valid)}",
-                source=source,
-            )
-    from dataclasses import replace
-
-    new_ctrl = controller_from_dict(cdata, source=source) if changed_ctrl else ctrl
-    return replace(case, system=system, controller=new_ctrl)
+        addrs[addr] = (name, value)
+    system, ctrl = apply_values(
+        case.system,
+        case.controller,
+        {a: v for a, (_, v) in addrs.items()},
+        labels={a: f"column {n!r}" for a, (n, _) in addrs.items()},
+        source=source,
+    )
+    return replace(case, system=system, controller=ctrl)
 
 
 def read_sweep(path: str | Path) -> list[dict[str, float]]:

@@ -1,6 +1,14 @@
-"""Controllers: specifications (I, PI, PID, CDM, fuzzy PI-PD) and their building blocks."""
+"""Controllers: the protocol, the registry and the built-in types (one module each).
 
-from lfckit.control.cdm_controller import cdm_feedforward_gain, cdm_state_space
+Built-in types (tag → class): ``none`` :class:`NoController`, ``i`` :class:`IController`,
+``pi`` :class:`PIController`, ``pid`` :class:`PIDController`, ``cdm`` :class:`CDMController`,
+``fuzzy-pi-pd`` :class:`FuzzyPIPDController`. Each module registers its type with one line
+(``register_controller(Cls)``); a new type does the same (:mod:`lfckit.control.base` lists
+what it implements).
+"""
+
+from lfckit.control.base import Controller
+from lfckit.control.cdm import CDMController, cdm_feedforward_gain, cdm_state_space
 from lfckit.control.fuzzy import (
     LABELS_7,
     FuzzyInference,
@@ -9,19 +17,23 @@ from lfckit.control.fuzzy import (
     plot_surface,
     surface,
 )
-from lfckit.control.spec import (
-    CDMController,
+from lfckit.control.fuzzy_pipd import FuzzyPIPDController
+from lfckit.control.integral import IController
+from lfckit.control.none import NoController
+from lfckit.control.pi import PIController
+from lfckit.control.pid import PIDController
+from lfckit.control.registry import (
     ControllerSpec,
-    FuzzyPIPDController,
-    IController,
-    NoController,
-    PIController,
-    PIDController,
+    controller_class,
+    controller_tags,
+    parse_controller,
+    register_controller,
 )
 
 __all__ = [
     "LABELS_7",
     "CDMController",
+    "Controller",
     "ControllerSpec",
     "FuzzyInference",
     "FuzzyPIPDController",
@@ -31,8 +43,12 @@ __all__ = [
     "PIDController",
     "cdm_feedforward_gain",
     "cdm_state_space",
+    "controller_class",
+    "controller_tags",
     "fuzzy_infer",
     "paper_rule_table",
+    "parse_controller",
     "plot_surface",
+    "register_controller",
     "surface",
 ]

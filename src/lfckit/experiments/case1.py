@@ -1,7 +1,7 @@
 """Case 1: lfckit's own WCA / GA / PSO study (the paper's Table 3 and Fig. 4) and the tuned
 controllers of the "our tuning" column.
 
-Three studies run through :func:`lfckit.studies.study.run_study` with
+Three studies run through :func:`lfckit.studies.run_study` with
 :func:`lfckit.tuning.tune.tune_run` on the shipped case files, sharing one executor:
 
 ``cdm-opt``  ``paper-tune-cdm-opt.toml``, optimizers GA, PSO, WCA × ``runs`` (Table 3)
@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from lfckit.errors import ConfigError
+from lfckit.experiments.table3 import table3
 
 __all__ = ["Case1Result", "case1_specs", "penalty_stats", "run_case1", "tuned_controllers"]
 
@@ -36,10 +37,10 @@ _OPTIMIZERS = {"cdm-opt": ("ga", "pso", "wca"), "pid": ("wca",), "fuzzy": ("wca"
 
 
 def case1_specs(*, quick: bool = False) -> dict[str, Any]:
-    """The three :class:`~lfckit.studies.study.StudySpec` of Case 1 (``cdm-opt``, ``pid``,
+    """The three :class:`~lfckit.studies.StudySpec` of Case 1 (``cdm-opt``, ``pid``,
     ``fuzzy``); only ``cdm-opt`` has several runs per optimizer."""
     from lfckit.examples import example_path
-    from lfckit.studies.study import StudySpec
+    from lfckit.studies import StudySpec
 
     budget = QUICK if quick else FULL
     out = {}
@@ -86,14 +87,7 @@ class Case1Result:
         st = self.studies.get("cdm-opt")
         if st is None:
             return {}
-        df = st.table3()
-        return {
-            r["optimizer"].upper(): {
-                k: float(r[k])
-                for k in ("min", "max", "mean", "std", "median", "runs", "mean_time_s")
-            }
-            for r in df.to_dict("records")
-        }
+        return table3(st)
 
 
 def penalty_stats(study: Any) -> dict[str, dict[str, float]]:
@@ -141,7 +135,7 @@ def run_case1(
     ----------
     out_dir : path
         Parent folder; each study gets ``out_dir/<key>/`` (the study folder layout of
-        :mod:`lfckit.studies.study`).
+        :mod:`lfckit.studies`).
     quick : bool
         :data:`QUICK` budget instead of :data:`FULL`.
     executor : Executor, optional
@@ -153,8 +147,8 @@ def run_case1(
     """
     import time
 
+    from lfckit.studies import file_digest, run_study
     from lfckit.studies.executors import open_executor
-    from lfckit.studies.study import file_digest, run_study
     from lfckit.tuning.tune import tune_run
 
     t0 = time.perf_counter()
@@ -226,7 +220,8 @@ def tuned_controllers(case1: Case1Result) -> dict[str, dict[str, Any]]:
     dict
         ``{"CDM-OPT" | "PID" | "Fuzzy": {"controller": spec for the simulator, "spec": the
         tuned spec before design (CDM: τ, γ, K_B0), "x": {name: value}, "J": float,
-        "run": task id}}``.
+        "run": task id}}``; the CDM-OPT entry also has ``"filtered_pid"``, its Bc/Ac per area
+        as a :class:`~lfckit.cdm.FilteredPid`.
     """
     from lfckit import load_case
     from lfckit.tuning.problem import TuningProblem
@@ -239,11 +234,18 @@ def tuned_controllers(case1: Case1Result) -> dict[str, dict[str, Any]]:
         except KeyError:
             continue
         prob = TuningProblem.from_case(load_case(st.spec.case_path()))
+        ctrl = prob.controller(best.x)
         out[names[key]] = {
-            "controller": prob.controller(best.x),
+            "controller": ctrl,
             "spec": prob.spec_of(best.x),
             "x": prob.as_dict(best.x),
             "J": best.fun,
             "run": best.task_id,
         }
+        if key == "cdm-opt":
+            from lfckit.cdm import as_filtered_pid
+
+            out[names[key]]["filtered_pid"] = [
+                as_filtered_pid(ac, bc) for ac, bc in zip(ctrl.ac, ctrl.bc, strict=True)
+            ]
     return out

@@ -18,6 +18,7 @@ from lfckit.sim import SimulationResult
 from lfckit.sim.scenario import load_grid
 
 __all__ = [
+    "FIG9_SCALE",
     "fig_case",
     "fig_coefficient_diagram",
     "fig_fig9",
@@ -102,6 +103,11 @@ def fig_case(
     return fig
 
 
+#: Fig. 9 shows J in units of FIG9_SCALE Hz·s (×10⁻³)
+_FIG9_FACTOR = 1e3
+FIG9_SCALE = 1 / _FIG9_FACTOR
+
+
 def fig_fig9(
     fig9: Mapping[tuple[str, tuple[float, float]], SimulationResult],
     controllers: Sequence[str],
@@ -122,8 +128,10 @@ def fig_fig9(
     vmin = min(np.nanmin(v) for v in vals.values())
     im = None
     for ax, c in zip(axes, controllers, strict=True):
-        v = vals[c] * 1e3
-        im = ax.imshow(v, origin="lower", cmap="viridis", vmin=vmin * 1e3, vmax=vmax * 1e3)
+        v = vals[c] * _FIG9_FACTOR
+        im = ax.imshow(
+            v, origin="lower", cmap="viridis", vmin=vmin * _FIG9_FACTOR, vmax=vmax * _FIG9_FACTOR
+        )
         for i in range(len(scales)):
             for j in range(len(scales)):
                 ax.text(
@@ -133,7 +141,7 @@ def fig_fig9(
                     ha="center",
                     va="center",
                     fontsize=7,
-                    color="w" if v[i, j] < (vmin + vmax) / 2 * 1e3 else "k",
+                    color="w" if v[i, j] < (vmin + vmax) / 2 * _FIG9_FACTOR else "k",
                 )
         ax.set_xticks(range(len(scales)), pct)
         ax.set_yticks(range(len(scales)), pct)
@@ -242,9 +250,19 @@ def fig_literal(
     paper: Mapping[str, SimulationResult],
     literal: Mapping[str, SimulationResult],
     long: Mapping[str, SimulationResult],
+    *,
+    grc: float,
+    literal_grc: float,
 ) -> Any:
-    """Literal reading (GRC 0.1/60 pu/s): Δf1 of Case 2 beside the paper reading, 50 s and
-    the 200 s extension."""
+    """Literal reading: Δf1 of Case 2 beside the paper reading, and the literal run extended.
+
+    Parameters
+    ----------
+    paper, literal, long : mapping of str to SimulationResult
+        Case 2 under the paper reading, the literal reading, and the literal reading extended.
+    grc, literal_grc : float, pu/s
+        The GRC rate of the paper reading and of the literal one (titles).
+    """
     fig = _figure(10.0, 7.5)
     axes = fig.subplots(3, 1)
     for name, r in paper.items():
@@ -256,9 +274,14 @@ def fig_literal(
     for name, r in long.items():
         q = r.signal_names.index("df1")
         axes[2].plot(r.t, r.y[:, q], label=_label(name), **_STYLE.get(name, {}))
-    axes[0].set_title("(a) paper reading (GRC 0.1 pu/s, never binding): Case 2", fontsize=9)
-    axes[1].set_title("(b) literal reading, GRC 0.1/60 pu/s: Case 2, 0–50 s", fontsize=9)
-    axes[2].set_title("(c) literal reading, the same run extended to 200 s", fontsize=9)
+    t_lit = max(r.t_end for r in literal.values())
+    t_long = max(r.t_end for r in long.values())
+    axes[0].set_title(f"(a) paper reading (GRC {grc:g} pu/s): Case 2", fontsize=9)
+    axes[1].set_title(
+        f"(b) literal reading, GRC {literal_grc * 60:.6g}/60 pu/s: Case 2, 0–{t_lit:g} s",
+        fontsize=9,
+    )
+    axes[2].set_title(f"(c) literal reading, the same run extended to {t_long:g} s", fontsize=9)
     for ax in axes:
         ax.set_ylabel("Δf1 (Hz)")
         ax.set_xlabel("time t (s)")

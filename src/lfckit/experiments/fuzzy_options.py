@@ -13,17 +13,21 @@ from __future__ import annotations
 import itertools
 from dataclasses import dataclass
 
-from lfckit.control.spec import FuzzyPIPDController
-from lfckit.sim.scenario import LoadStep, Scenario
+from lfckit.experiments.paper import cell_value, paper_cases, paper_controllers, paper_system
 from lfckit.sim.simulate import Member, simulate_members
-from lfckit.system.presets import paper_two_area
 
-__all__ = ["FuzzyOption", "fuzzy_options"]
+__all__ = ["FuzzyOption", "fuzzy_options", "options_table", "paper_targets"]
 
-#: Table 5 Case 2 (fuzzy) and Table 4 Δf1/Δf2 IAE (fuzzy)
-PAPER_J = {"ISE": 23.37e-6, "ITSE": 32.06e-6, "ITAE": 12.97e-3, "IAE": 6.887e-3}
-PAPER_T4 = {"df1": 3.631e-3, "df2": 3.246e-3}
-GAINS = dict(ke=[0.7514, 0.4311], kde=[0.3033, 0.3074], kpi=[3.3655, 6.0457], kpd=[2.1726, 7.9261])
+_INDICES = ("ISE", "ITSE", "ITAE", "IAE")
+_SIGNALS = ("df1", "df2")
+
+
+def paper_targets() -> tuple[dict[str, float], dict[str, float]]:
+    """The paper's fuzzy numbers compared with: Table 5 Case 2 J per index and Table 4 IAE of
+    Δf1 and Δf2 (SI units, read from ``data/paper_tables.json``)."""
+    j = {k: cell_value("5", f"case2.{k}", "Fuzzy") for k in _INDICES}
+    t4 = {s: cell_value("4", "Fuzzy", f"{s}.IAE") for s in _SIGNALS}
+    return j, t4
 
 
 @dataclass(frozen=True)
@@ -50,25 +54,53 @@ def fuzzy_options() -> list[FuzzyOption]:
             ["ideal", "filtered"],
         )
     )
-    sc = Scenario(t_end=50.0, dt=0.002, loads=[LoadStep(area=1, size=0.01, at=1.0)])
-    system = paper_two_area()
+    case2 = paper_cases()[2]
+    sc = case2.scenario
+    j_window = case2.windows[case2.table_window]  # Table 5
+    t4_window = case2.windows[0]  # Table 4
+    system = paper_system()
+    base = paper_controllers()["Fuzzy"]
+    paper_j, paper_t4 = paper_targets()
     ctrls = [
-        FuzzyPIPDController(**GAINS, and_op=a, implication=i, aggregation=g, defuzz=d, derivative=r)
+        type(base).model_validate(
+            base.model_dump() | dict(and_op=a, implication=i, aggregation=g, defuzz=d, derivative=r)
+        )
         for a, i, g, d, r in grid
     ]
     res = simulate_members(
         [Member(system, c, sc) for c in ctrls],
-        windows=[(0, 50), (0, 30)],
+        windows=[j_window, t4_window],
         store=False,
-        signals=["df1", "df2"],
+        signals=list(_SIGNALS),
     )
     out = []
     for (a, i, g, d, r), rr in zip(grid, res, strict=True):
         if not rr.success:
-            dev = {k: float("inf") for k in (*PAPER_J, *PAPER_T4)}
+            dev = {k: float("inf") for k in (*paper_j, *(f"T4 {s} IAE" for s in paper_t4))}
         else:
             j = rr.J(0)
-            dev = {k: j[k] / v - 1 for k, v in PAPER_J.items()}
-            dev |= {f"T4 {s} IAE": rr.indices(s, 1)["IAE"] / v - 1 for s, v in PAPER_T4.items()}
+            dev = {k: j[k] / v - 1 for k, v in paper_j.items()}
+            dev |= {f"T4 {s} IAE": rr.indices(s, 1)["IAE"] / v - 1 for s, v in paper_t4.items()}
         out.append(FuzzyOption(a, i, g, d, r, dev, max(abs(x) for x in dev.values())))
     return sorted(out, key=lambda o: o.worst)
+
+
+def options_table(opts: list[FuzzyOption]) -> list[str]:
+    """Markdown table lines: the options and their deviations (``diverges`` when unstable)."""
+    keys = list(opts[0].deviations)
+    lines = [
+        "| AND | implication | aggregation | defuzzification | derivative | "
+        + " | ".join(keys)
+        + " | worst |",
+        "|" + "---|" * (6 + len(keys)),
+    ]
+    for o in opts:
+        cells = " | ".join(
+            "diverges" if o.worst == float("inf") else f"{o.deviations[k]:+.1%}" for k in keys
+        )
+        worst = "—" if o.worst == float("inf") else f"{o.worst:.1%}"
+        lines.append(
+            f"| {o.and_op} | {o.implication} | {o.aggregation} | {o.defuzz} | "
+            f"{o.derivative} | {cells} | {worst} |"
+        )
+    return lines

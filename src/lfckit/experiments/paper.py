@@ -5,37 +5,37 @@ for load frequency control in an interconnected power system" (Section 6, Tables
 Appendix A/B). The printed tables are transcribed once in ``data/paper_tables.json``, cell by
 cell as printed (misprints kept, listed under ``misprints`` with evidence and the likely
 intended value); :func:`paper_tables` reads them and :func:`parse_cell` turns a printed cell
-into a number. The controllers are built from those transcribed cells, so there is one source
-of truth.
+into a number (both from :mod:`lfckit._paper_data`, the one reader of that file, which
+:mod:`lfckit.cdm.presets` uses too). The controllers, the Case 5 parameters and the literal
+GRC are built from those transcribed cells, so there is one source of truth.
 
 The cases are frozen data (:class:`PaperCase`): system reading, scenario, index windows and
 settling band. Cases 3–5 give no numbers for their load profiles; the profiles here are our
-choice, stated in :data:`ASSUMED_PROFILES` and in the report.
+choice, described by :func:`assumed_profiles` (text written from the scenarios themselves)
+and in the report.
 """
 
 from __future__ import annotations
 
-import copy
-import json
-import math
 import re
 from dataclasses import dataclass, field
-from functools import lru_cache
-from importlib import resources
 from typing import Any
 
+from lfckit._paper_data import cell_value, paper_tables, parse_cell, parse_polynomial, parse_vector
 from lfckit.control import CDMController, FuzzyPIPDController, IController, PIDController
 from lfckit.errors import ConfigError
 from lfckit.sim import LoadRandom, LoadSine, LoadStep, ParameterChange, Scenario
 from lfckit.system import System, paper_two_area
 
 __all__ = [
-    "ASSUMED_PROFILES",
+    "CASE2_STEP",
+    "CASE5_CHANGES",
     "CONTROLLER_ORDER",
     "FIG9_SCALES",
     "LITERAL_GRC",
     "PAPER_LABEL",
     "PaperCase",
+    "assumed_profiles",
     "cell_value",
     "fig9_scenarios",
     "literal_system",
@@ -43,8 +43,10 @@ __all__ = [
     "paper_controllers",
     "paper_system",
     "paper_tables",
+    "parameter_changes_text",
     "parse_cell",
     "parse_polynomial",
+    "parse_vector",
     "table6_rows",
 ]
 
@@ -52,118 +54,41 @@ __all__ = [
 CONTROLLER_ORDER = ("CDM-OPT", "PID", "Fuzzy", "CDM", "I")
 #: our controller name -> the label the paper's Tables 4 and 5 print
 PAPER_LABEL = {"CDM-OPT": "CDM-OPT", "PID": "PID", "Fuzzy": "Fuzzy", "CDM": "CDM", "I": "PI"}
-#: the literal reading of "GRC 10 % per minute", pu/s
-LITERAL_GRC = 0.1 / 60.0
+_PER_MINUTE = re.compile(r"^\s*(\d+(?:\.\d+)?)\s*%\s*per minute\s*$")
+
+
+def _literal_grc() -> float:
+    """The printed GRC ("10% per minute") read literally, in pu/s."""
+    printed = paper_tables()["text"]["sec6"]["grc"]
+    m = _PER_MINUTE.match(printed)
+    if m is None:
+        raise ConfigError(f"cannot read the printed GRC {printed!r} as 'N% per minute'")
+    return float(m.group(1)) / 100.0 / 60.0
+
+
+#: the literal reading of the printed "GRC 10 % per minute" (paper_tables.json text.sec6), pu/s
+LITERAL_GRC = _literal_grc()
 #: Fig. 9 grid: scale factors of Tg and Tt (both areas together)
 FIG9_SCALES = (0.5, 0.75, 1.0, 1.25, 1.5)
-#: step time of every step case, s
-STEP_TIME = 1.0
+
+
+def _percent(printed: str) -> float:
+    """``"1%"`` -> 0.01."""
+    m = re.fullmatch(r"\s*(\d+(?:\.\d+)?)\s*%\s*", printed)
+    if m is None:
+        raise ConfigError(f"cannot read {printed!r} as a percentage")
+    return float(m.group(1)) / 100.0
+
+
+_TEXT = paper_tables()["text"]
+#: step time of every step case, s: the first step of Case 1 ("at t=1sec", text.case1)
+STEP_TIME = float(_TEXT["case1"]["times"][0])
+#: the Case 2 step ("a 1% step increase in load demand of the area-1", text.case2): area, pu
+CASE2_STEP = (int(_TEXT["case2"]["area"]), _percent(_TEXT["case2"]["step"]))
 #: integration step of the reproduction, s
 DT = 0.002
 #: absolute settling band of Table 4 (Hz for Δf, pu for ΔPtie)
 SETTLING_BAND = 1e-5
-
-
-@lru_cache(maxsize=1)
-def _tables_text() -> str:
-    return (
-        resources.files("lfckit.experiments")
-        .joinpath("data/paper_tables.json")
-        .read_text(encoding="utf-8")
-    )
-
-
-def paper_tables() -> dict[str, Any]:
-    """The transcribed tables (a fresh deep copy of ``data/paper_tables.json``).
-
-    Returns
-    -------
-    dict
-        ``{"format", "source", "notes", "tables": {"1", "2", "3", "4", "5", "6", "A.2",
-        "B.1"}, "misprints": [...]}``; cells are the printed strings.
-    """
-    return copy.deepcopy(json.loads(_tables_text()))
-
-
-_NUM = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
-_MISSING_E = re.compile(r"^([+-]?\d+\.?\d*)([+-]\d{2})$")
-
-
-def parse_cell(text: str) -> float | None:
-    """Number of a printed cell (before the column scale).
-
-    Parameters
-    ----------
-    text : str
-        The printed cell: ``"6.71"``, ``"2.907e-04"``, ``"30>"`` (not settled within 30 s),
-        ``"N.O"`` (not observed), or the misprinted ``"6.394-04"`` (an exponent without its
-        ``e``; read as ``6.394e-04``).
-
-    Returns
-    -------
-    float or None
-        ``math.inf`` for ``"30>"``; None for ``"N.O"`` and empty cells.
-
-    Raises
-    ------
-    ConfigError
-        For a string that is none of these.
-    """
-    s = text.strip()
-    if s in ("", "N.O", "-"):
-        return None
-    if s.endswith(">"):
-        return math.inf
-    if _NUM.match(s):
-        return float(s)
-    m = _MISSING_E.match(s)
-    if m:
-        return float(f"{m.group(1)}e{m.group(2)}")
-    raise ConfigError(f"cannot read the printed cell {text!r} as a number", field="cell")
-
-
-def cell_value(table: str, row: str, col: str) -> float | None:
-    """Number of one cell of Table 3, 4, 5 or 6 in SI units (Hz, pu, s), column scale applied.
-
-    Parameters
-    ----------
-    table : {"3", "4", "5", "6"}
-    row : str
-        Row key (``"PID"``, ``"case3.IAE"``, ``"Tg1+25"`` …).
-    col : str
-        Column key (``"min"``, ``"df1.OS"``, ``"CDM-OPT"``, ``"PID.ITSE"`` …).
-    """
-    t = paper_tables()["tables"][table]
-    try:
-        printed = t["rows"][row][t["columns"].index(col)]
-    except (KeyError, ValueError):
-        raise ConfigError(f"Table {table} has no cell ({row!r}, {col!r})", field="cell") from None
-    v = parse_cell(printed)
-    if v is None or math.isinf(v):
-        return v
-    scale = t.get("scale", 1.0)
-    if isinstance(scale, dict):
-        scale = scale[col.split(".")[-1]]
-    return v * scale
-
-
-_TERM = re.compile(r"([+-]?\d*\.?\d+)\s*(S(\^(\d+))?)?", re.IGNORECASE)
-
-
-def parse_polynomial(text: str) -> list[float]:
-    """Coefficients (descending powers) of a printed polynomial like ``"2.0318S+0.0014S^2"``."""
-    coeffs: dict[int, float] = {}
-    pos = 0
-    s = text.replace(" ", "")
-    while pos < len(s):
-        m = _TERM.match(s, pos)
-        if not m or m.end() == pos:
-            raise ConfigError(f"cannot read the polynomial {text!r}", field="polynomial")
-        power = 0 if m.group(2) is None else int(m.group(4) or 1)
-        coeffs[power] = coeffs.get(power, 0.0) + float(m.group(1))
-        pos = m.end()
-    n = max(coeffs)
-    return [coeffs.get(k, 0.0) for k in range(n, -1, -1)]
 
 
 def paper_controllers() -> dict[str, Any]:
@@ -199,7 +124,8 @@ def paper_system() -> System:
     """Table 1 system under the reading that reproduces the paper (see :func:`paper_two_area`).
 
     GDB: dead zone of total width 0.001 pu (±0.0005 pu, "0.05" read as 0.05 %) on the governor
-    input; GRC: ±0.1 pu/s on dPm/dt ("10 %" read per second; it never binds in Case 2).
+    input; GRC: ±0.1 pu/s on dPm/dt ("10 %" read per second; in Case 2 it binds only for a few
+    hundredths of a second, see the report's channel activity table).
     """
     return paper_two_area()
 
@@ -242,50 +168,27 @@ class PaperCase:
     extra: dict[str, Any] = field(default_factory=dict)
 
 
-#: Cases 3–5: the load profiles we chose (the paper prints no numbers for them)
-ASSUMED_PROFILES: dict[int, str] = {
-    3: (
-        "ΔPL1(t) = 0.01·sin(2π·0.1 Hz·(t − 1 s)) pu for 1 s ≤ t < 21 s (two periods, amplitude "
-        "equal to the 1 % step of Case 2), zero afterwards; ΔPL2 = 0; horizon 50 s. Our choice: "
-        "the paper says only 'a sinusoidal load disturbance is applied to area-1' and that the "
-        "controllers 'dampen oscillations to zero', i.e. the load stops; its ITAE/IAE ≈ 9.7 s "
-        "(CDM-OPT) puts the error mass in the first ~20 s."
-    ),
-    4: (
-        "ΔPL1, ΔPL2 piecewise constant, a new value from U(−0.01, 0.01) pu every 5 s from "
-        "t = 0 (numpy default_rng seeds 4001 and 4002); horizon 50 s. Our choice: the paper "
-        "says only 'uniformly distributed random load … applied to both area-1 and area-2'; "
-        "its ITAE/IAE ≈ 24.5 s (CDM-OPT) says the error is spread over a ~50 s run."
-    ),
-    5: (
-        "ΔPL1, ΔPL2 piecewise constant, a new value from U(−0.01, 0.01) pu every 10 s from "
-        "t = 0 (seeds 5001 and 5002); Tg1 = Tg2 = 0.105 s, Tt1 = 0.785 s, Tt2 = 0.6 s "
-        "(as printed); horizon 100 s. Our choice of profile: the paper's ITAE/IAE ≈ 54 s "
-        "(CDM-OPT) and ≈ 61 s (PI) imply a run of about 100 s."
-    ),
-}
-
-
 def _case2_scenario(t_end: float = 50.0, changes: list[ParameterChange] | None = None) -> Scenario:
+    area, size = CASE2_STEP
     return Scenario(
-        t_end=t_end, dt=DT, loads=[LoadStep(area=1, size=0.01, at=STEP_TIME)], changes=changes or []
+        t_end=t_end,
+        dt=DT,
+        loads=[LoadStep(area=area, size=size, at=STEP_TIME)],
+        changes=changes or [],
     )
 
 
-CASE5_CHANGES = (("Tg", 1, 0.105), ("Tg", 2, 0.105), ("Tt", 1, 0.785), ("Tt", 2, 0.6))
+def _case5_changes() -> tuple[tuple[str, int, float], ...]:
+    rows = paper_tables()["text"]["case5"]["rows"]
+    return tuple((k[:2], int(k[2:]), float(v[0])) for k, v in rows.items())
 
 
-def paper_cases() -> dict[int, PaperCase]:
-    """Cases 2–6 of Section 6 (Case 1, the tuning study, is in :mod:`lfckit.experiments.case1`).
+#: Case 5 parameters as printed ("T_g1=0.105 …", paper_tables.json text.case5): (param, area, s)
+CASE5_CHANGES = _case5_changes()
 
-    Returns
-    -------
-    dict of int to PaperCase
-        Case 2: 1 % step in area 1 at t = 1 s, 50 s, windows 0–30 s (Table 4) and 0–50 s
-        (Tables 5/6). Cases 3–5: :data:`ASSUMED_PROFILES`, one window over the horizon.
-        Case 6: the Case 2 scenario (its parameter variations are :func:`table6_rows` and
-        :data:`FIG9_SCALES`).
-    """
+
+def _scenarios() -> dict[int, Scenario]:
+    """The scenarios of Cases 3, 4 and 5 (load profiles of our choice)."""
     c3 = Scenario(
         t_end=50.0,
         dt=DT,
@@ -308,40 +211,148 @@ def paper_cases() -> dict[int, PaperCase]:
         ],
         changes=[ParameterChange(param=p, area=a, set=v) for p, a, v in CASE5_CHANGES],
     )
+    return {3: c3, 4: c4, 5: c5}
+
+
+def _n(v: float) -> str:
+    """A number as in running text: ``%g``, with a true minus sign."""
+    return f"{v:g}".replace("-", "−")
+
+
+_WORDS = {1: "one", 2: "two", 3: "three", 4: "four", 5: "five"}
+
+
+def _itae_per_iae(case: int, label: str) -> str:
+    """The paper's ITAE/IAE of a Table 5 case and controller (the mean time of its error), s."""
+    r = cell_value("5", f"case{case}.ITAE", label) / cell_value("5", f"case{case}.IAE", label)
+    return f"{r:.3g}"
+
+
+def _random_loads(sc: Scenario, seeds: str) -> str:
+    lds = sc.loads
+    areas = ", ".join(f"ΔPL{x.area}" for x in lds)
+    x = lds[0]
+    return (
+        f"{areas} piecewise constant, a new value from U({_n(x.low)}, {_n(x.high)}) pu every "
+        f"{_n(x.hold)} s from t = {_n(x.at)} ({seeds} "
+        + " and ".join(str(v.seed) for v in lds)
+        + ")"
+    )
+
+
+def parameter_changes_text(sc: Scenario) -> str:
+    """The absolute parameter changes of a scenario in words: ``"Tg1 = Tg2 = 0.105 s, …"``."""
+    by: dict[str, list[tuple[int, float]]] = {}
+    for c in sc.changes:
+        by.setdefault(c.param, []).append((c.area, c.set))
+    parts = []
+    for param, vals in by.items():
+        if len({v for _, v in vals}) == 1:
+            parts.append(" = ".join(f"{param}{a}" for a, _ in vals) + f" = {_n(vals[0][1])} s")
+        else:
+            parts.append(", ".join(f"{param}{a} = {_n(v)} s" for a, v in vals))
+    return ", ".join(parts)
+
+
+def assumed_profiles() -> dict[int, str]:
+    """Cases 3–5: the load profiles we chose (the paper prints no numbers for them), in words.
+
+    Every number in the text is read from the scenario of :func:`paper_cases` or from the
+    paper's Table 5 (ITAE/IAE, the mean time of the error, which sizes the horizon).
+    """
+    sc = _scenarios()
+    sine = sc[3].loads[0]
+    step = _case2_scenario().loads[0]
+    periods = (sine.until - sine.at) * sine.frequency
+    same = (
+        f", amplitude equal to the {_n(100 * step.size)} % step of Case 2"
+        if sine.amplitude == step.size
+        else ""
+    )
+    quiet = ", ".join(f"ΔPL{a} = 0" for a in (1, 2) if a != sine.area)
+    return {
+        3: (
+            f"ΔPL{sine.area}(t) = {_n(sine.amplitude)}·sin(2π·{_n(sine.frequency)} Hz·(t − "
+            f"{_n(sine.at)} s)) pu for {_n(sine.at)} s ≤ t < {_n(sine.until)} s "
+            f"({_WORDS.get(round(periods), _n(periods))} periods{same}), zero afterwards; "
+            f"{quiet}; horizon {_n(sc[3].t_end)} s. Our choice: the paper says only 'a "
+            "sinusoidal load disturbance is applied to area-1' and that the controllers 'dampen "
+            f"oscillations to zero', i.e. the load stops; its ITAE/IAE ≈ "
+            f"{_itae_per_iae(3, 'CDM-OPT')} s (CDM-OPT) puts the error mass in the first "
+            f"~{_n(sine.until - sine.at)} s."
+        ),
+        4: (
+            f"{_random_loads(sc[4], 'numpy default_rng seeds')}; horizon {_n(sc[4].t_end)} s. "
+            "Our choice: the paper says only 'uniformly distributed random load … applied to "
+            f"both area-1 and area-2'; its ITAE/IAE ≈ {_itae_per_iae(4, 'CDM-OPT')} s (CDM-OPT) "
+            f"says the error is spread over a ~{_n(sc[4].t_end)} s run."
+        ),
+        5: (
+            f"{_random_loads(sc[5], 'seeds')}; {parameter_changes_text(sc[5])} (as printed); "
+            f"horizon {_n(sc[5].t_end)} s. Our choice of profile: the paper's ITAE/IAE ≈ "
+            f"{_itae_per_iae(5, 'CDM-OPT')} s (CDM-OPT) and ≈ {_itae_per_iae(5, 'PI')} s (PI) "
+            f"imply a run of about {_n(sc[5].t_end)} s."
+        ),
+    }
+
+
+def paper_cases() -> dict[int, PaperCase]:
+    """Cases 2–6 of Section 6 (Case 1, the tuning study, is in :mod:`lfckit.experiments.case1`).
+
+    Returns
+    -------
+    dict of int to PaperCase
+        Case 2: 1 % step in area 1 at t = 1 s, 50 s, windows 0–30 s (Table 4) and 0–50 s
+        (Tables 5/6). Cases 3–5: :func:`assumed_profiles`, one window over the horizon.
+        Case 6: the Case 2 scenario (its parameter variations are :func:`table6_rows` and
+        :data:`FIG9_SCALES`).
+    """
+    sc = _scenarios()
+    prof = assumed_profiles()
+    c2 = _case2_scenario()
+    step = c2.loads[0]
+    var = sorted(
+        {
+            abs(r["variation"])
+            for r in paper_tables()["tables"]["6"]["row_info"].values()
+            if r["param"] is not None
+        }
+    )
     return {
         2: PaperCase(
             2,
             "Step load demand change in area 1",
-            _case2_scenario(),
+            c2,
             ((0.0, 30.0), (0.0, 50.0)),
             1,
-            profile="ΔPL1 = 0.01 pu step at t = 1 s (as printed: 1 % step in area 1)",
+            profile=f"ΔPL{step.area} = {_n(step.size)} pu step at t = {_n(step.at)} s (as "
+            f"printed: {_n(100 * step.size)} % step in area {step.area})",
         ),
         3: PaperCase(
             3,
             "Sinusoidal load change",
-            c3,
+            sc[3],
             ((0.0, 50.0),),
             0,
-            profile=ASSUMED_PROFILES[3],
+            profile=prof[3],
             assumed=True,
         ),
         4: PaperCase(
             4,
             "Uniformly distributed random load",
-            c4,
+            sc[4],
             ((0.0, 50.0),),
             0,
-            profile=ASSUMED_PROFILES[4],
+            profile=prof[4],
             assumed=True,
         ),
         5: PaperCase(
             5,
             "Random loads with changed system parameters",
-            c5,
+            sc[5],
             ((0.0, 100.0),),
             0,
-            profile=ASSUMED_PROFILES[5],
+            profile=prof[5],
             assumed=True,
         ),
         6: PaperCase(
@@ -350,8 +361,9 @@ def paper_cases() -> dict[int, PaperCase]:
             _case2_scenario(),
             ((0.0, 30.0), (0.0, 50.0)),
             1,
-            profile="Case 2 step with Tg, Tt of one area changed by ±25 %, ±50 % "
-            "(Table 6), or of both areas together (Figs. 9, 10)",
+            profile="Case 2 step with Tg, Tt of one area changed by "
+            + ", ".join(f"±{v} %" for v in var)
+            + " (Table 6), or of both areas together (Figs. 9, 10)",
         ),
     }
 

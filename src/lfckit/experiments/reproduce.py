@@ -10,7 +10,7 @@ Output folder (every file written atomically)::
       literal.csv           the literal reading (GRC 0.1/60 pu/s) beside the paper reading
       fig*.png              figures
       report.md, report.html
-      case1/<study>/        the Case 1 study folders (lfckit.studies.study layout)
+      case1/<study>/        the Case 1 study folders (lfckit.studies layout)
 
 A crash leaves ``INCOMPLETE`` (with the error), never a folder that looks complete.
 """
@@ -26,51 +26,27 @@ import threading
 import time
 import traceback
 from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
 from lfckit._io import atomic_write_json, atomic_write_text, check_writable_dir
 from lfckit.errors import ConfigError
+from lfckit.experiments import figures as F
 from lfckit.experiments import paper as P
+from lfckit.experiments import prose
+from lfckit.experiments import report as R
 from lfckit.experiments import tables as T
-from lfckit.experiments.runs import (
-    CaseRuns,
-    SensitivityRuns,
-    oscillation_metrics,
-    run_case,
-    run_sensitivity,
-)
+from lfckit.experiments.case1 import case1_specs, run_case1, tuned_controllers
+from lfckit.experiments.facts import paper_facts
+from lfckit.experiments.fuzzy_options import fuzzy_options
+from lfckit.experiments.model import LITERAL_LONG, Reproduction, literal_rows
+from lfckit.experiments.progress import Progress
+from lfckit.experiments.runs import run_case, run_sensitivity
 
-__all__ = ["ALL_CASES", "Reproduction", "check_writable", "reproduce"]
+__all__ = ["ALL_CASES", "cdm_polynomials", "check_writable", "reproduce"]
 
 ALL_CASES = (1, 2, 3, 4, 5, 6)
-#: horizon of the literal-reading extension run, s
-LITERAL_LONG = 200.0
-
-
-@dataclass
-class Reproduction:
-    """Everything the report reads (filled in by :func:`reproduce`)."""
-
-    out: Path
-    cases: tuple[int, ...]
-    quick: bool
-    paper: dict[int, CaseRuns] = field(default_factory=dict)
-    literal: dict[int, CaseRuns] = field(default_factory=dict)
-    literal_long: CaseRuns | None = None
-    tuned: dict[int, CaseRuns] = field(default_factory=dict)
-    sens: SensitivityRuns | None = None
-    sens_tuned: SensitivityRuns | None = None
-    case1: Any = None
-    tuned_info: dict[str, dict[str, Any]] = field(default_factory=dict)
-    cells: dict[str, list[T.Cell]] = field(default_factory=dict)
-    figures: dict[str, str] = field(default_factory=dict)
-    timings: dict[str, float] = field(default_factory=dict)
-    notes: list[str] = field(default_factory=list)
-    executor: str = ""
-    load_average: tuple[float, float, float] | None = None
 
 
 def check_writable(out: str | os.PathLike[str], *, resume: bool = False) -> Path:
@@ -94,59 +70,6 @@ def check_writable(out: str | os.PathLike[str], *, resume: bool = False) -> Path
 
 def _now() -> str:
     return datetime.now(UTC).isoformat(timespec="seconds")
-
-
-class _Progress:
-    """A rich progress display on stderr (silent when disabled)."""
-
-    def __init__(self, enabled: bool) -> None:
-        self._p = None
-        self._tasks: dict[str, Any] = {}
-        self._lock = threading.Lock()
-        if enabled:
-            from rich.console import Console
-            from rich.progress import (
-                BarColumn,
-                MofNCompleteColumn,
-                Progress,
-                TextColumn,
-                TimeElapsedColumn,
-            )
-
-            self._p = Progress(
-                TextColumn("{task.description}"),
-                BarColumn(),
-                MofNCompleteColumn(),
-                TimeElapsedColumn(),
-                console=Console(stderr=True),
-                transient=False,
-            )
-
-    def __enter__(self) -> _Progress:
-        if self._p is not None:
-            self._p.start()
-        return self
-
-    def __exit__(self, *exc: Any) -> None:
-        if self._p is not None:
-            self._p.stop()
-
-    def add(self, key: str, description: str, total: int) -> None:
-        with self._lock:
-            if self._p is not None:
-                self._tasks[key] = self._p.add_task(description, total=total)
-
-    def advance(self, key: str, description: str | None = None, n: int = 1) -> None:
-        with self._lock:
-            if self._p is not None and key in self._tasks:
-                kw = {"description": description} if description else {}
-                self._p.update(self._tasks[key], advance=n, **kw)
-
-    def set(self, key: str, completed: int, description: str | None = None) -> None:
-        with self._lock:
-            if self._p is not None and key in self._tasks:
-                kw = {"description": description} if description else {}
-                self._p.update(self._tasks[key], completed=completed, **kw)
 
 
 @contextlib.contextmanager
@@ -195,7 +118,9 @@ def reproduce(
     cases = tuple(sorted(set(int(c) for c in cases)))
     bad = [c for c in cases if c not in ALL_CASES]
     if not cases or bad:
-        raise ConfigError(f"cases must be among 1–6, got {list(cases)}", field="--case")
+        raise ConfigError(
+            f"cases must be among {prose.ranges(ALL_CASES)}, got {list(cases)}", field="--case"
+        )
     if workers is not None and scheduler is not None:
         raise ConfigError("give --workers or --scheduler, not both", field="--scheduler")
     path = check_writable(out, resume=resume)
@@ -217,7 +142,7 @@ def reproduce(
         },
     )
     try:
-        with _Progress(progress) as prog:
+        with Progress(progress) as prog:
             _run_all(rep, prog, workers=workers, scheduler=scheduler, resume=resume, hook=hook)
     except BaseException as exc:
         with contextlib.suppress(Exception):
@@ -247,16 +172,13 @@ def _stage(hook: Callable[[str], None] | None, name: str) -> None:
 
 def _run_all(
     rep: Reproduction,
-    prog: _Progress,
+    prog: Progress,
     *,
     workers: int | None,
     scheduler: str | None,
     resume: bool,
     hook: Callable[[str], None] | None,
 ) -> None:
-    from lfckit.experiments import figures as F
-    from lfckit.experiments import report as R
-
     cases = rep.cases
     pcases = P.paper_cases()
     ctrls = P.paper_controllers()
@@ -275,7 +197,6 @@ def _run_all(
     thread = None
     if 1 in cases:
         _stage(hook, "case1")
-        from lfckit.experiments.case1 import case1_specs, run_case1
         from lfckit.studies.executors import make_executor
 
         specs = case1_specs(quick=rep.quick)
@@ -341,7 +262,9 @@ def _run_all(
                     )
                 if 2 in sim_cases:
                     sc = pcases[2].scenario.model_copy(update={"t_end": LITERAL_LONG})
-                    long_case = P.PaperCase(2, "literal 200 s", sc, ((0.0, LITERAL_LONG),), 0)
+                    long_case = P.PaperCase(
+                        2, f"literal {LITERAL_LONG:g} s", sc, ((0.0, LITERAL_LONG),), 0
+                    )
                     rep.literal_long = run_case(
                         long_case, P.literal_system(), ctrls, reading="literal"
                     )
@@ -366,8 +289,6 @@ def _run_all(
         rep.timings["case1"] = case1_box["elapsed"]
         rep.notes.extend(rep.case1.notes)
         _stage(hook, "case1-tuned")
-        from lfckit.experiments.case1 import tuned_controllers
-
         with _timed(rep, "case1-tuned"):
             rep.tuned_info = tuned_controllers(rep.case1)
             tctrls = {k: v["controller"] for k, v in rep.tuned_info.items()}
@@ -384,7 +305,7 @@ def _run_all(
     prog.advance("main", "tables written")
     _stage(hook, "figures")
     with _timed(rep, "figures"):
-        _figures(rep, F)
+        _figures(rep)
     prog.advance("main", "figures written")
     _stage(hook, "report")
     with _timed(rep, "report"):
@@ -413,6 +334,9 @@ def _sane_tuned(rep: Reproduction) -> set[str]:
 
 def _tables(rep: Reproduction) -> None:
     out = rep.out
+    rep.facts = paper_facts()
+    if 2 in rep.cases:
+        rep.fuzzy_options = fuzzy_options()
     if rep.case1 is not None:
         rep.cells["3"] = T.table3_cells(rep.case1.table3())
     if 2 in rep.paper:
@@ -428,15 +352,9 @@ def _tables(rep: Reproduction) -> None:
         )
     for k, cells in rep.cells.items():
         atomic_write_text(out / f"table{k}.csv", T.cells_to_csv(cells))
-        atomic_write_text(out / f"table{k}.md", _table_md(k, cells) + "\n")
+        atomic_write_text(out / f"table{k}.md", T.table_markdown(k, cells) + "\n")
     _channel_csv(rep)
     _literal_csv(rep)
-
-
-def _table_md(k: str, cells: list[T.Cell]) -> str:
-    from lfckit.experiments.report import table_markdown
-
-    return table_markdown(k, cells)
 
 
 def _channel_csv(rep: Reproduction) -> None:
@@ -452,7 +370,7 @@ def _channel_csv(rep: Reproduction) -> None:
                 add(cr.reading, str(c), name, "case", r)
     if rep.literal_long is not None:
         for name, r in rep.literal_long.results.items():
-            add("literal", "2 (200 s)", name, "case", r)
+            add("literal", f"2 ({LITERAL_LONG:g} s)", name, "case", r)
     for reading, sens in (("paper", rep.sens), ("tuned", rep.sens_tuned)):
         if sens is None:
             continue
@@ -461,59 +379,6 @@ def _channel_csv(rep: Reproduction) -> None:
         for (name, (sg, st)), r in sens.fig9.items():
             add(reading, "6 (Fig. 9)", name, f"Tg x{sg:g} Tt x{st:g}", r)
     atomic_write_text(rep.out / "channel_activity.csv", "\n".join(lines) + "\n")
-
-
-def literal_rows(rep: Reproduction) -> list[dict[str, Any]]:
-    """Per case and controller: J (IAE, ISE) of both readings, GRC seconds, the oscillation
-    at the end of the literal run (Case 2: also the 200 s extension)."""
-    rows = []
-    for c, lit in rep.literal.items():
-        pap = rep.paper[c]
-        w = lit.case.table_window
-        for name, r in lit.results.items():
-            rp = pap.results[name]
-            act = r.channel_activity()
-            grc = sum(v for k, v in act.items() if k.startswith("grc"))
-            gdb = sum(v for k, v in act.items() if k.startswith("gdb"))
-            pact = rp.channel_activity()
-            row = {
-                "case": c,
-                "controller": name,
-                "J_IAE_paper": rp.J(w)["IAE"],
-                "J_IAE_literal": r.J(w)["IAE"],
-                "J_ISE_paper": rp.J(w)["ISE"],
-                "J_ISE_literal": r.J(w)["ISE"],
-                "grc_s_paper": sum(v for k, v in pact.items() if k.startswith("grc")),
-                "grc_s_literal": grc,
-                "gdb_s_paper": sum(v for k, v in pact.items() if k.startswith("gdb")),
-                "gdb_s_literal": gdb,
-                "success_literal": r.success,
-            }
-            if r.y is not None:
-                q = r.signal_names.index("df1")
-                osc = oscillation_metrics(r.t, r.y[:, q], t_from=P.STEP_TIME)
-                row.update(
-                    amp_df1_last20s=osc.amplitude,
-                    period_df1_s=osc.period,
-                    freq_df1_hz=osc.frequency,
-                    growing=osc.growing,
-                    crossings=osc.crossings,
-                )
-            if c == 2 and rep.literal_long is not None:
-                rl = rep.literal_long.results[name]
-                q = rl.signal_names.index("df1")
-                osc = oscillation_metrics(rl.t, rl.y[:, q], t_from=P.STEP_TIME, tail=50.0)
-                row.update(
-                    amp_df1_200s=osc.amplitude,
-                    peak_df1_200s=osc.peak,
-                    period_df1_200s=osc.period,
-                    freq_df1_200s=osc.frequency,
-                    growing_200s=osc.growing,
-                    crossings_200s=osc.crossings,
-                    half_periods_200s=";".join(f"{h:.2f}" for h in osc.half_periods),
-                )
-            rows.append(row)
-    return rows
 
 
 def _literal_csv(rep: Reproduction) -> None:
@@ -539,7 +404,12 @@ def cdm_polynomials(rep: Reproduction) -> dict[str, list[Any]]:
     and (when tuned) of ours."""
     import numpy as np
 
-    from lfckit.cdm import area_plant_polynomials, paper_cdm_opt_design, paper_printed_polynomials
+    from lfckit.cdm import (
+        area_plant_polynomials,
+        paper_cdm_opt_design,
+        paper_printed_polynomials,
+        table2_cdm_opt,
+    )
 
     sysm = P.paper_system()
     plants = []
@@ -556,13 +426,10 @@ def cdm_polynomials(rep: Reproduction) -> dict[str, list[Any]]:
         np.polyadd(np.polymul(ctrl.ac[i], pl.den), np.polymul(ctrl.bc[i], pl.num))
         for i, pl in enumerate(plants)
     ]
-    t2 = P.paper_tables()["tables"]["2"]["rows"]
-    tau = float(t2["CDM-OPT.area1"]["tau"])
-    gamma = [25.33, 0.01, 17.62, 9.88, 29.98]
-    kb0 = [float(t2["CDM-OPT.area1"]["KB0"]), float(t2["CDM-OPT.area2"]["KB0"])]
+    t2 = table2_cdm_opt()
     targets = [
-        paper_cdm_opt_design(pl.num, pl.den, tau, gamma, kb0[i]).target
-        for i, pl in enumerate(plants)
+        paper_cdm_opt_design(pl.num, pl.den, t2["tau"], t2["gamma"], a["kb0"]).target
+        for a, pl in zip(t2["areas"], plants, strict=True)
     ]
     out: dict[str, list[Any]] = {
         "paper P_target (printed)": [np.array(p["P_target"]) for p in printed],
@@ -579,7 +446,9 @@ def cdm_polynomials(rep: Reproduction) -> dict[str, list[Any]]:
     return out
 
 
-def _figures(rep: Reproduction, F: Any) -> None:
+def _figures(rep: Reproduction) -> None:
+    from lfckit.control import FuzzyInference
+
     out = rep.out
     figs: dict[str, str] = {}
 
@@ -588,7 +457,7 @@ def _figures(rep: Reproduction, F: Any) -> None:
         figs[name] = caption
 
     if rep.case1 is not None and "cdm-opt" in rep.case1.studies:
-        from lfckit.studies.study import plot_convergence
+        from lfckit.studies import plot_convergence
 
         save(
             "fig4_convergence.png",
@@ -609,9 +478,12 @@ def _figures(rep: Reproduction, F: Any) -> None:
                 t_max=30.0 if c == 2 else None,
             ),
             f"Fig. {numbers[c]} — Case {c} ({pcases[c].title}): load profile, Δf1, Δf2, "
-            "ΔPtie for the five paper controllers (solid) and lfckit-tuned ones (dashed).",
+            f"ΔPtie for the {prose.number_word(len(cr.results))} paper controllers (solid) and "
+            "lfckit-tuned ones (dashed).",
         )
     if rep.sens is not None:
+        c6 = pcases[6]
+        c6_window = c6.windows[c6.table_window]
         ctrls = ["CDM-OPT", "PID", "Fuzzy"]
         fig9 = dict(rep.sens.fig9)
         if rep.sens_tuned is not None:
@@ -623,15 +495,16 @@ def _figures(rep: Reproduction, F: Any) -> None:
         save(
             "fig9_sensitivity.png",
             F.fig_fig9(fig9, ctrls, P.FIG9_SCALES),
-            "Fig. 9 — J = IAE(Δf1) + IAE(Δf2) over 0–50 s (×10⁻³ Hz·s) for the Case 2 step "
-            "with Tg and Tt of both areas changed together by 0, ±25 %, ±50 % (all 25 "
-            "combinations).",
+            f"Fig. 9 — J = IAE(Δf1) + IAE(Δf2) over {prose.window_text(c6_window)} "
+            f"(×{prose.power_of_ten(F.FIG9_SCALE)} Hz·s) for the Case 2 step with Tg and Tt of "
+            f"both areas changed together by {prose.scale_changes(P.FIG9_SCALES)} (all "
+            f"{len(P.FIG9_SCALES) ** 2} combinations).",
         )
         save(
             "fig10_robustness.png",
             F.fig_fig10(rep.sens.fig9, "CDM-OPT", P.FIG9_SCALES),
-            "Fig. 10 — paper's CDM-OPT: Δf1 (a) and Δf2 (b) under the 25 combined Tg, Tt "
-            "changes of Fig. 9.",
+            f"Fig. 10 — paper's CDM-OPT: Δf1 (a) and Δf2 (b) under the "
+            f"{len(P.FIG9_SCALES) ** 2} combined Tg, Tt changes of Fig. 9.",
         )
     save(
         "fig_cdm_coefficient_diagram.png",
@@ -643,14 +516,22 @@ def _figures(rep: Reproduction, F: Any) -> None:
     save(
         "fig_fuzzy_surface.png",
         F.fig_fuzzy_surface(),
-        "Control surface of the fuzzy PI-PD (Table A.1 rule base, 7 triangular MFs).",
+        f"Control surface of the fuzzy PI-PD (Table A.1 rule base, {FuzzyInference.paper().n_mf} "
+        "triangular MFs).",
     )
     if rep.literal_long is not None and 2 in rep.literal:
         save(
             "fig_literal_case2.png",
-            F.fig_literal(rep.paper[2].results, rep.literal[2].results, rep.literal_long.results),
-            "Literal reading (GRC 10 %/min = 0.1/60 pu/s): Case 2 Δf1 of the paper reading "
-            "(a), the literal one (b) and the literal run extended to 200 s (c).",
+            F.fig_literal(
+                rep.paper[2].results,
+                rep.literal[2].results,
+                rep.literal_long.results,
+                grc=rep.facts.grc_rate,
+                literal_grc=rep.facts.literal_grc,
+            ),
+            f"Literal reading (GRC {prose.per_minute(rep.facts.grc_printed)} = "
+            f"{prose.per_sixty(rep.facts.literal_grc)} pu/s): Case 2 Δf1 of the paper reading (a), "
+            f"the literal one (b) and the literal run extended to {LITERAL_LONG:g} s (c).",
         )
     rep.figures = figs
 

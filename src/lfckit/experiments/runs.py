@@ -24,6 +24,8 @@ from lfckit.sim import Member, Scenario, SimulationResult, simulate_members
 from lfckit.system import System
 
 __all__ = [
+    "GROWTH",
+    "OSCILLATION_TAIL",
     "CaseRuns",
     "Oscillation",
     "SensitivityRuns",
@@ -32,6 +34,11 @@ __all__ = [
     "run_grid",
     "run_sensitivity",
 ]
+
+#: default tail over which :func:`oscillation_metrics` measures the amplitude, s
+OSCILLATION_TAIL = 20.0
+#: a half-swing larger than GROWTH × the one before counts as a growing oscillation
+GROWTH = 1.05
 
 
 def run_grid(
@@ -163,8 +170,8 @@ class Oscillation:
     crossings : int
         Zero crossings after the disturbance.
     growing : bool
-        The last complete half-swing (between two zero crossings) is larger than the one
-        before (by more than 5 %).
+        The last complete half-swing (between two zero crossings) is larger than
+        :data:`GROWTH` × the one before.
     """
 
     amplitude: float
@@ -184,7 +191,7 @@ class Oscillation:
 
 
 def oscillation_metrics(
-    t: np.ndarray, y: np.ndarray, *, t_from: float = 1.0, tail: float = 20.0
+    t: np.ndarray, y: np.ndarray, *, t_from: float = 1.0, tail: float = OSCILLATION_TAIL
 ) -> Oscillation:
     """Amplitude, period and growth of the oscillation of ``y`` (see :class:`Oscillation`)."""
     t = np.asarray(t, dtype=float)
@@ -207,7 +214,7 @@ def oscillation_metrics(
         for a, b in itertools.pairwise(tc)
         if np.any((ta >= a) & (ta < b))
     ]
-    growing = len(swings) >= 2 and swings[-1] > 1.05 * swings[-2]
+    growing = len(swings) >= 2 and swings[-1] > GROWTH * swings[-2]
     return Oscillation(
         amp,
         peak,

@@ -11,6 +11,9 @@ paper's number, ours, the ratio ours/paper and a status:
                while its neighbours agree), found by :func:`misprint_candidates` — flagged,
                never corrected, not counted as a failure;
 ``n/a``        nothing to compare (e.g. Tables 3 and 5 cases 3–5 are reported, not judged).
+
+:func:`table_markdown` renders one compared table (caption, units, legend, score, notes): the
+``table{k}.md`` files and the report's tables are that one function.
 """
 
 from __future__ import annotations
@@ -22,10 +25,12 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass, replace
 from typing import Any
 
-from lfckit.experiments.paper import PAPER_LABEL, paper_tables, parse_cell
+from lfckit.experiments.paper import PAPER_LABEL, paper_cases, paper_tables, parse_cell
+from lfckit.experiments.prose import pct, power_of_ten, ranges, window_text
 from lfckit.sim import SimulationResult
 
 __all__ = [
+    "LEGEND",
     "TOLERANCE",
     "Cell",
     "cells_to_csv",
@@ -37,6 +42,7 @@ __all__ = [
     "table4_cells",
     "table5_cells",
     "table6_cells",
+    "table_markdown",
 ]
 
 #: relative tolerance of "reproduced"
@@ -256,7 +262,7 @@ def misprint_candidates(cells: list[Cell], *, tol: float = 0.03) -> list[Cell]:
                 what.append(f"a factor 10^{k}")
             note = (
                 f"automatic: ours/paper = {r:.4g}, off by {' and '.join(what)} while "
-                f"{agree} of {len(row)} cells of the row agree within 1 %"
+                f"{agree} of {len(row)} cells of the row agree within {100 * TOLERANCE:g} %"
             )
             out.append(replace(c, status="candidate", note=note))
         else:
@@ -371,9 +377,95 @@ def cells_to_markdown(
 
 
 def table4_col_label(col: str) -> str:
+    """Column label of Table 4: ``"df1.IAE"`` -> ``"Δf1 IAE(x10^-3)"``."""
     sig, met = col.split(".")
     t = paper_tables()["tables"]["4"]
     return f"{_SIGNAL_LABEL[sig]} {t['metric_labels'][met]}"
+
+
+LEGEND = (
+    "Cells: `lfckit / paper (ratio)` in the paper's column units; **bold** = deviates "
+    f"by more than {100 * TOLERANCE:g} %; † = listed misprint (likely intended value in brackets; "
+    "not counted); ‡ = automatic misprint candidate (off by a power of ten or a sign while "
+    "the row agrees; not counted)."
+)
+
+
+def row6_label(r: str) -> str:
+    """Row label of Table 6: ``"Tg1+25"`` -> ``"Tg1 +25 % (0.1 s)"``."""
+    if r == "nominal":
+        return "Nominal"
+    info = paper_tables()["tables"]["6"]["row_info"][r]
+    return f"{info['param']}{info['area']} {info['variation']:+d} % ({info['value']} s)"
+
+
+def _units(k: str) -> str:
+    t = paper_tables()["tables"][k]
+    cases = paper_cases()
+    if k == "4":
+        iae = power_of_ten(t["scale"]["IAE"])
+        return (
+            f"Δf in Hz, ΔPtie in pu, ts in s, IAE in {iae} Hz·s (pu·s); window "
+            f"{window_text(t['window'])}."
+        )
+    if k == "5":
+        c2 = cases[2]
+        assumed = ranges([c for c, pc in cases.items() if pc.assumed])
+        return (
+            "J = Σ over Δf1, Δf2 (eqs. 30–33), SI units (Hz² s, Hz s …). Case 2 over "
+            f"{window_text(c2.windows[c2.table_window])}; Cases {assumed} use load profiles of "
+            "our choice and are reported, not judged."
+        )
+    if k == "6":
+        c6 = cases[6]
+        by: dict[float, list[str]] = {}
+        for idx, sc in t["scale"].items():
+            by.setdefault(sc, []).append(idx)
+        units = ", ".join(f"{', '.join(v)} in {power_of_ten(sc)}" for sc, v in by.items())
+        return f"{units} (J over Δf1 + Δf2, {window_text(c6.windows[c6.table_window])})."
+    return (
+        "Final J of each run (ΣIAE(Δf) of the tuning problem); reported, not judged "
+        "(a stochastic search on our reading of the tuning problem)."
+    )
+
+
+def table_markdown(k: str, cells: list[Cell]) -> str:
+    """Markdown of one compared table (title, units, legend, wide table, score, notes).
+
+    Parameters
+    ----------
+    k : {"3", "4", "5", "6"}
+        The paper's table.
+    cells : list of Cell
+        Its cells (:func:`table3_cells` … :func:`table6_cells`).
+
+    Returns
+    -------
+    str
+    """
+    t = paper_tables()["tables"][k]
+    title = f"### Table {k}: {t['caption']}"
+    if k == "4":
+        body = cells_to_markdown(cells, col_label=table4_col_label, tuned=False)
+    elif k == "6":
+        body = cells_to_markdown(cells, row_label=row6_label)
+    else:
+        body = cells_to_markdown(cells)
+    s = summarize(cells)
+    score = ""
+    if s["n"]:
+        score = (
+            f"\n\nJudged cells: {s['ok']} of {s['n']} within {100 * TOLERANCE:g} %; median "
+            f"deviation {pct(s['median_dev'])}, largest {pct(s['max_dev'])}; {s['misprint']} "
+            f"listed misprint(s), {s['candidate']} automatic candidate(s)."
+        )
+    notes = [
+        f"- `{c.row} / {c.col}` printed `{c.printed}`: {c.note}"
+        for c in cells
+        if c.status in ("misprint", "candidate") or (c.note and c.status != "n/a")
+    ]
+    extra = ("\n\nNotes:\n" + "\n".join(notes)) if notes else ""
+    return f"{title}\n\n{_units(k)} {LEGEND}\n\n{body}{score}{extra}"
 
 
 def paper_consistency(step_time: float = 1.0) -> list[dict[str, Any]]:

@@ -21,32 +21,18 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from lfckit.control.spec import (
-    CDMController,
-    FuzzyPIPDController,
-    IController,
-    NoController,
-    PIController,
-    PIDController,
-)
+from lfckit.control.base import Controller
 from lfckit.errors import ConfigError, DesignError
+from lfckit.sim.channels import (
+    CH_BACKLASH,
+    CH_DEADZONE,
+    CH_DELAY,
+    CH_SAT,
+    N_INPUTS,
+)
 from lfckit.system.spec import System
 
-__all__ = ["CH_BACKLASH", "CH_DEADZONE", "CH_DELAY", "CH_FUZZY", "CH_SAT", "LinearCore", "assemble"]
-
-CH_SAT = 0
-CH_DEADZONE = 1
-CH_BACKLASH = 2
-CH_FUZZY = 3
-CH_DELAY = 4
-CHANNEL_NAMES = {
-    CH_SAT: "saturation",
-    CH_DEADZONE: "deadzone",
-    CH_BACKLASH: "backlash",
-    CH_FUZZY: "fuzzy",
-    CH_DELAY: "delay",
-}
-_N_INPUTS = {CH_SAT: 1, CH_DEADZONE: 1, CH_BACKLASH: 1, CH_FUZZY: 2, CH_DELAY: 1}
+__all__ = ["LinearCore", "assemble"]
 
 Key = tuple[str, int]
 
@@ -217,7 +203,7 @@ def _unit_key(u: object) -> tuple:
     )
 
 
-def _structure_key(system: System, ctrl: object) -> tuple:
+def _structure_key(system: System, ctrl: Controller) -> tuple:
     areas = tuple(
         (
             a.grc.on if a.grc else None,
@@ -225,23 +211,12 @@ def _structure_key(system: System, ctrl: object) -> tuple:
         )
         + ((tuple(_unit_key(u) for u in a.units),) if a.units is not None else ())
         + (("delay",) if a.delay is not None else ())
-        for a in system.areas
+        + ((tuple(d.structure_key() for d in devs),) if (devs := system.devices_of(i)) else ())
+        for i, a in enumerate(system.areas, start=1)
     )
     tls = tuple(tuple(t.between) for t in system.tie_lines)
-    ck: tuple = (type(ctrl).__name__,)
-    if isinstance(ctrl, CDMController):
-        ck += (tuple(len(a) for a in (ctrl.ac or [])), tuple(len(b) for b in (ctrl.bc or [])))
-    if isinstance(ctrl, FuzzyPIPDController):
-        ck += (
-            ctrl.derivative,
-            ctrl.n_mf,
-            str(ctrl.rule_table),
-            ctrl.and_op,
-            ctrl.implication,
-            ctrl.aggregation,
-            ctrl.defuzz,
-        )
-    lim = ctrl.limits(system.n_areas)  # type: ignore[attr-defined]
+    ck: tuple = ctrl.structure_key()
+    lim = ctrl.limits(system.n_areas)
     ck += (lim is not None,)
     return (areas, tls, ck)
 
@@ -268,7 +243,8 @@ def assemble(
     outputs : sequence of str, optional
         Signals to record (default: ``df, dptie, dpm, pg, u, ace`` of every area, plus
         ``ud`` (the delayed control signal) of areas with a delay and ``dpm<i>.<j>`` (unit
-        *j*'s ΔPm) of areas with a list of units).
+        *j*'s ΔPm) of areas with a list of units and ``dpd<i>`` (the devices' ΔPd) of areas
+        with devices).
     open_loop : bool
         Leave the controllers out and make each area's control signal ΔPc_i an exogenous
         input ``pc<i>`` (after the loads in ``w``): the plant seen by the controllers, for
@@ -328,9 +304,10 @@ def assemble(
         ptie[j] = ptie[j] - p
     pm_states = [bld.state(f"pm{i + 1}") if not multi[i] else (-1, Expr()) for i in range(na)]
     pm = [e for _, e in pm_states]
+    pd, dev_out = _devices(bld, systems, df)
     for i in range(na):
         if not multi[i]:
-            bld.deriv[df_idx[i]] = (pm[i] - loads[i] - df[i] * D[i] - ptie[i]) / M[i]
+            bld.deriv[df_idx[i]] = (pm[i] + pd[i] - loads[i] - df[i] * D[i] - ptie[i]) / M[i]
     ace = [df[i] * B[i] + ptie[i] for i in range(na)]
 
     # --- controllers ----------------------------------------------------------------------
@@ -365,7 +342,7 @@ def assemble(
         if multi[i]:
             pm[i], pg_i = _units(bld, systems, i, u_in[i], df[i], unit_out)
             pg_out.append(pg_i)
-            bld.deriv[df_idx[i]] = (pm[i] - loads[i] - df[i] * D[i] - ptie[i]) / M[i]
+            bld.deriv[df_idx[i]] = (pm[i] + pd[i] - loads[i] - df[i] * D[i] - ptie[i]) / M[i]
             continue
         gin = u_in[i] - df[i] / R[i]
         gdb_model = a0.gdb.model if a0.gdb else None
@@ -419,6 +396,7 @@ def assemble(
         if sys0.areas[i].delay is not None:
             bld.outputs[f"ud{i + 1}"] = u_in[i]
     bld.outputs.update(unit_out)
+    bld.outputs.update(dev_out)
     if outputs is not None:
         unknown = [o for o in outputs if o not in bld.outputs]
         if unknown:
@@ -441,8 +419,6 @@ def _units(
     unit_out: dict[str, Expr],
 ) -> tuple[Expr, Expr]:
     """Build the units of area ``i`` (0-based); return (ΔPm of the area, Σ governor outputs)."""
-    from lfckit.system.units import GOVERNOR_OUTPUT
-
     m = bld.m
     per_member = [s.areas[i].unit_list for s in systems]
     units0 = per_member[0]
@@ -477,12 +453,36 @@ def _units(
                     raise DesignError(f"internal: GRC on the proper block {label} of unit {tag}")
                 bld.deriv[idx] = (sig - xs * d0) / d1
                 out = xs * (n0 - n1 * d0 / d1) + sig * (n1 / d1)
-            if b == GOVERNOR_OUTPUT[u0.type]:
+            if b == type(u0).governor_output:
                 pg_total = pg_total + out
             sig = out
         unit_out[f"dpm{tag}"] = sig
         pm_total = pm_total + sig
     return pm_total, pg_total
+
+
+def _devices(
+    bld: _Builder, systems: Sequence[System], df: list[Expr]
+) -> tuple[list[Expr], dict[str, Expr]]:
+    """Build the devices of every area; return (ΔPd per area, their output signals).
+
+    Device *k* of area *i* (numbered from 1 among the area's devices) is its type's
+    :meth:`~lfckit.system.devices.Device.build` hook on the area's Δf, with states
+    ``dev<i>.<k>.x<r>``; its ΔPd (sign included: ΔPd = −G(s) Δf) enters the area's power
+    balance, and the signal ``dpd<i>`` (Σ_k ΔPd of the area) is recorded for areas with
+    devices.
+    """
+    sys0 = systems[0]
+    pd = [Expr() for _ in range(sys0.n_areas)]
+    out: dict[str, Expr] = {}
+    for i in range(sys0.n_areas):
+        per_member = [s.devices_of(i + 1) for s in systems]
+        for k, d0 in enumerate(per_member[0]):
+            members = [devs[k] for devs in per_member]
+            pd[i] = pd[i] + type(d0).build(bld, members, df[i], f"dev{i + 1}.{k + 1}")
+        if per_member[0]:
+            out[f"dpd{i + 1}"] = pd[i]
+    return pd, out
 
 
 class _DerivOf(Expr):
@@ -506,73 +506,16 @@ def _resolve_fuzzy_inputs(bld: _Builder) -> None:
 def _controllers(
     bld: _Builder,
     systems: Sequence[System],
-    controllers: Sequence[object],
+    controllers: Sequence[Controller],
     ace: list[Expr],
     na: int,
 ) -> list[Expr]:
-    m = len(controllers)
-    c0 = controllers[0]
-    zero = np.zeros(m)
-    if isinstance(c0, NoController):
-        return [Expr() for _ in range(na)]
-    if isinstance(c0, (IController, PIController, PIDController)):
-        out = []
-        vals = [c.per_area_values(na) for c in controllers]  # type: ignore[attr-defined]
-        for i in range(na):
-            ki = _arr([v["ki"][i] for v in vals])
-            kp = _arr([v["kp"][i] for v in vals]) if "kp" in vals[0] else zero
-            idx, xi = bld.state(f"ctrl{i + 1}.int")
-            bld.deriv[idx] = ace[i]
-            u = -(ace[i] * kp + xi * ki)
-            if isinstance(c0, PIDController):
-                kd = _arr([v["kd"][i] for v in vals])
-                n = _arr([c.n for c in controllers])  # type: ignore[attr-defined]
-                fidx, xf = bld.state(f"ctrl{i + 1}.filt")
-                bld.deriv[fidx] = (ace[i] - xf) * n
-                # Kd n s/(s+n) ACE = Kd n (ACE − xf),  xf' = n (ACE − xf)
-                u = u - (ace[i] - xf) * (kd * n)
-            out.append(u)
-        return out
-    if isinstance(c0, CDMController):
-        from lfckit.sim._cdm_bridge import cdm_blocks
-
-        out = []
-        blocks = cdm_blocks(systems, controllers)  # per area: (A, B, C, D) arrays
-        for i in range(na):
-            a, b, c, d = blocks[i]
-            out.append(bld.ss_block(f"ctrl{i + 1}", a, b, c, d, ace[i]))
-        return out
-    if isinstance(c0, FuzzyPIPDController):
-        out = []
-        vals = [c.per_area_values(na) for c in controllers]  # type: ignore[attr-defined]
-        for i in range(na):
-            ke = _arr([v["ke"][i] for v in vals])
-            kde = _arr([v["kde"][i] for v in vals])
-            kpi = _arr([v["kpi"][i] for v in vals])
-            kpd = _arr([v["kpd"][i] for v in vals])
-            k, uf = bld.channel(CH_FUZZY, f"flc{i + 1}", np.zeros((m, 2)))
-            e_in = ace[i] * (-ke)
-            if c0.derivative == "ideal":
-                de_in: Expr = _DerivOf(ace[i], -kde)
-            else:
-                n = _arr([c.n for c in controllers])  # type: ignore[attr-defined]
-                fidx, xf = bld.state(f"ctrl{i + 1}.dfilt")
-                bld.deriv[fidx] = (ace[i] - xf) * n
-                de_in = (ace[i] - xf) * (-kde * n)
-            bld.channels[k].inputs = [e_in, de_in]
-            iidx, xi = bld.state(f"ctrl{i + 1}.int")
-            bld.deriv[iidx] = uf
-            out.append(xi * kpi + uf * kpd)
-        return out
-    raise ConfigError(f"unsupported controller type {type(c0).__name__}", field="controller.type")
+    """ΔPc per area: the controller type's own assembly hook (:meth:`Controller.build`)."""
+    return type(controllers[0]).build(bld, controllers, systems, ace)
 
 
-def _fuzzy_args(ctrl: object) -> tuple[np.ndarray, int]:
-    if not isinstance(ctrl, FuzzyPIPDController):
-        return np.zeros((1, 1), dtype=np.int64), 0
-    from lfckit.sim._fuzzy_bridge import fuzzy_kernel_args
-
-    return fuzzy_kernel_args(ctrl)
+def _fuzzy_args(ctrl: Controller) -> tuple[np.ndarray, int]:
+    return ctrl.kernel_args()
 
 
 def _finish(bld: _Builder, rule_table: np.ndarray, fuzzy_mode: int) -> LinearCore:
@@ -603,7 +546,7 @@ def _finish(bld: _Builder, rule_table: np.ndarray, fuzzy_mode: int) -> LinearCor
     ch_kind = np.zeros(nv, dtype=np.int64)
     ch_par = np.zeros((m, max(nv, 1), 2))[:, :nv]
     for k, ch in enumerate(bld.channels):
-        if len(ch.inputs) != _N_INPUTS[ch.kind]:
+        if len(ch.inputs) != N_INPUTS[ch.kind]:
             raise DesignError(f"internal: channel {ch.name} has {len(ch.inputs)} inputs")
         ch_zrow[k] = len(z_exprs)
         ch_kind[k] = ch.kind

@@ -23,7 +23,7 @@ undelayed scheme exactly, shifted by d steps (left and right limits of jumps inc
 
 where Φ = e^{Ah}, Γ1 = h φ1(Ah) [Bv Bw], Γ2 = h φ2(Ah) [Bv Bw] are precomputed per member.
 A step in which a dead zone's input crosses a threshold gets the kink term of
-:func:`_kink_terms` (``kink=1``, the default).
+:func:`_kink_terms` (the channels with ``ch_kink``; the plan's ``kink_terms`` option).
 The linear part is integrated exactly (so the stiff CDM pole near −1450 rad/s costs nothing,
 and piecewise-linear loads are exact), and the nonlinear channels are treated to second order.
 
@@ -35,18 +35,79 @@ only from the window ends (Euler–Maclaurin); a step in which y changes sign in
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
 from lfckit.control._fuzzy_kernel import fuzzy_infer
 
-__all__ = ["etd2_batch"]
+# module-level ints: numba compiles them in as constants
+from lfckit.sim.channels import CH_BACKLASH, CH_DEADZONE, CH_DELAY, CH_FUZZY, CH_SAT
 
-CH_SAT = 0
-CH_DEADZONE = 1
-CH_BACKLASH = 2
-CH_FUZZY = 3
-CH_DELAY = 4
+__all__ = ["OUTPUT_FIELDS", "KernelArgs", "etd2_batch"]
+
+
+class KernelArgs(NamedTuple):
+    """Everything :func:`etd2_batch` reads and writes, for a batch of M members.
+
+    Built by :meth:`lfckit.sim.plan.Plan.kernel_args`. Arrays are float64 unless said, C-contiguous,
+    members in the last axis. Shapes: nx states, nw loads, nv channels, ny outputs, n_win
+    windows; Γ over ``u = [v; w]``.
+    """
+
+    # --- the discretised system (lfckit.sim.plan.Plan) ---------------------------------------
+    #: Φ by row over its structural non-zeros: row i has the columns
+    #: ``phi_idx[phi_ptr[i]:phi_ptr[i+1]]`` with the values ``phi_val[same, :]`` (nnz_Φ, M)
+    phi_val: np.ndarray
+    #: Γ1 and Γ2 over one shared pattern (g_ptr, g_idx), (nnz_Γ, M)
+    g1_val: np.ndarray
+    g2_val: np.ndarray
+    phi_ptr: np.ndarray  # int64 (nx + 1,)
+    phi_idx: np.ndarray  # int64 (nnz_Φ,)
+    g_ptr: np.ndarray  # int64 (nx + 1,)
+    g_idx: np.ndarray  # int64 (nnz_Γ,)
+    #: channel inputs z = Sz [x; w; v] by row (z_val (nnz_z, M))
+    z_ptr: np.ndarray
+    z_idx: np.ndarray
+    z_val: np.ndarray
+    #: outputs y = Sy [x; w; v] by row (y_val (nnz_y, M))
+    y_ptr: np.ndarray
+    y_idx: np.ndarray
+    y_val: np.ndarray
+    ch_kind: np.ndarray  # int64 (nv,), codes of lfckit.sim.channels
+    ch_zrow: np.ndarray  # int64 (nv,), first input row of each channel
+    ch_par: np.ndarray  # (nv, 2, M); a delay as (whole steps, fraction)
+    ch_order: np.ndarray  # int64 (nv,), evaluation order (inputs before users)
+    ch_slope: np.ndarray  # (nv,), σ folded into the exact part
+    ch_kink: np.ndarray  # bool (nv,), add the kink term of a threshold crossing
+    rule_table: np.ndarray  # int64 (n_mf, n_mf), the fuzzy surface's rules
+    fuzzy_mode: int  # its operator flags (lfckit.control._fuzzy_kernel)
+    dt: float  # s
+    # --- the run ---------------------------------------------------------------------------
+    w_plus: np.ndarray  # (n_scen, n_steps + 1, nw), loads at t_k⁺
+    w_minus: np.ndarray  # (n_scen, n_steps + 1, nw), loads at t_k⁻
+    scen: np.ndarray  # int64 (M,), each member's load table
+    x0: np.ndarray  # (nx, M)
+    n_steps: int
+    win_k0: np.ndarray  # int64 (n_win,), first step of each window
+    win_k1: np.ndarray  # int64 (n_win,), its end step
+    band: np.ndarray  # (ny,), settling band
+    store_every: int  # store y every this many steps (0: never)
+    xmax: float  # divergence bound on max |x|
+    # --- outputs, written in place ---------------------------------------------------------
+    store: np.ndarray  # (n_store, ny, M)
+    integ: np.ndarray  # (n_win, ny, 4, M): ∫y², ∫t y², ∫|y|, ∫t|y|
+    ymax: np.ndarray  # (n_win, ny, M)
+    ymin: np.ndarray  # (n_win, ny, M)
+    t_last: np.ndarray  # (n_win, ny, M), last time |y| > band (−1: never)
+    yfin: np.ndarray  # (n_win, ny, M), y at the window's end
+    active: np.ndarray  # (nv, M), s each channel was active (binding, inside its band)
+    t_div: np.ndarray  # (M,), time of divergence (inf: none)
+
+
+#: the fields of :class:`KernelArgs` that the kernel writes
+OUTPUT_FIELDS = ("store", "integ", "ymax", "ymin", "t_last", "yfin", "active", "t_div")
 
 
 @njit(cache=True, inline="always")
@@ -74,6 +135,7 @@ def _channels(
     ch_par,
     ch_order,
     ch_slope,
+    ch_kink,
     bl_mem,
     commit,
     rule_table,
@@ -87,7 +149,11 @@ def _channels(
     step,
     zkeep,
 ):
-    """Evaluate every channel in order, writing the residual r = phi(z) − σ z into s[nx+nw+k]."""
+    """Evaluate every channel in order, writing the residual r = phi(z) − σ z into s[nx+nw+k].
+
+    The one place that evaluates the channel kinds of :mod:`lfckit.sim.channels` (twin:
+    :func:`lfckit.sim.kernel_numpy._channels`); a kind without a branch here gives NaN.
+    """
     nm = s.shape[1]
     nv = ch_kind.shape[0]
     for kk in range(nv):
@@ -97,7 +163,7 @@ def _channels(
         row = nx + nw + k
         sl = ch_slope[k]
         _row(r, z_ptr, z_idx, z_val, s, zb)
-        if kind == CH_DEADZONE:  # inputs kept for the kink term (dead zones only)
+        if ch_kink[k]:  # inputs kept for the kink term
             for m in range(nm):
                 zkeep[k, m] = zb[m]
         if kind == CH_FUZZY:
@@ -175,9 +241,12 @@ def _channels(
                         dl_bm[k, 0, m] = z
                 else:
                     dl_bm[k, step % nl, m] = z
-        else:  # CH_FUZZY
+        elif kind == CH_FUZZY:
             for m in range(nm):
                 s[row, m] = fuzzy_infer(zb[m], zb2[m], rule_table, fuzzy_mode) - sl * zb[m]
+        else:  # a kind without an implementation
+            for m in range(nm):
+                s[row, m] = np.nan
 
 
 @njit(cache=True, inline="always")
@@ -189,7 +258,7 @@ def _kink_one(zs, z0, dz, jump, out, m):
 
 
 @njit(cache=True)
-def _kink_terms(sa, g1_val, ch_kind, ch_par, zc, zp, kc_ptr, kc_row, kc_p, kfac):
+def _kink_terms(sa, g1_val, ch_kink, ch_par, zc, zp, kc_ptr, kc_row, kc_p, kfac):
     """Second-order term of a dead zone's kink inside a step.
 
     ETD2 treats a channel residual r(t) as linear over the step. When the input z of a dead
@@ -200,12 +269,13 @@ def _kink_terms(sa, g1_val, ch_kind, ch_par, zc, zp, kc_ptr, kc_row, kc_p, kfac)
     takes the kink's local error from O(h²) to O(h³): on the paper's system (GDB ±0.0005,
     GRC, PID) the index error at dt = 5 ms drops from 3.6e-4 to 5.8e-5, at 2 ms from 1.1e-4
     to 9.4e-6. The same term for a saturation's kink made the literal-GRC case worse
-    (3.2e-4 → 1.1e-3 at 5 ms) and is not used.
+    (3.2e-4 → 1.1e-3 at 5 ms) and is not used. Applied to the channels with ``ch_kink``
+    (dead zones, :attr:`lfckit.sim.channels.ChannelKind.kink`; none without kink terms).
     """
     nm = sa.shape[1]
-    nv = ch_kind.shape[0]
+    nv = ch_kink.shape[0]
     for k in range(nv):
-        if ch_kind[k] != CH_DEADZONE:
+        if not ch_kink[k]:
             continue
         any_hit = False
         for m in range(nm):
@@ -299,59 +369,25 @@ def _accumulate(y0, y1, t0, h, k, win_k0, win_k1, band, integ, ymax, ymin, t_las
 
 
 @njit(cache=True, nogil=True)
-def etd2_batch(
-    phi_val,
-    g1_val,
-    g2_val,
-    phi_ptr,
-    phi_idx,
-    g_ptr,
-    g_idx,
-    z_ptr,
-    z_idx,
-    z_val,
-    ch_kind,
-    ch_zrow,
-    ch_par,
-    ch_order,
-    ch_slope,
-    y_ptr,
-    y_idx,
-    y_val,
-    w_plus,
-    w_minus,
-    scen,
-    x0,
-    dt,
-    n_steps,
-    win_k0,
-    win_k1,
-    band,
-    store_every,
-    store,
-    xmax,
-    rule_table,
-    fuzzy_mode,
-    integ,
-    ymax,
-    ymin,
-    t_last,
-    yfin,
-    active,
-    t_div,
-    kink=1,
-):
-    """Integrate a batch; see the module docstring. All outputs are written in place.
+def etd2_batch(args):
+    """Integrate a batch; see the module docstring and :class:`KernelArgs` (``args``).
 
-    Φ, Γ1, Γ2 (Γ over u = [v; w]) are stored by row over their structural non-zeros (the
-    entries non-zero for some member): row i of Φ has the columns phi_idx[phi_ptr[i]:
-    phi_ptr[i+1]] with values phi_val[phi_ptr[i]:phi_ptr[i+1], :], shape (nnz_Φ, M), and Γ1,
-    Γ2 share one pattern (g_ptr, g_idx; g1_val/g2_val (nnz_Γ, M)). So a block-diagonal Φ
-    costs, in work and memory, Σ n_b² and not n_x². z_val (nnz_z, M),
-    y_val (nnz_y, M), ch_par (nv, 2, M), w_plus/w_minus (n_scen, n_steps + 1, nw),
-    scen (M,), x0 (nx, M), store (n_store, ny, M), integ (n_win, ny, 4, M),
-    ymax/ymin/t_last/yfin (n_win, ny, M), active (nv, M), t_div (M,).
+    All outputs are written in place into the output arrays of ``args``. Φ, Γ1 and Γ2 are
+    stored over their structural non-zeros (the entries non-zero for some member), so a
+    block-diagonal Φ costs, in work and memory, Σ n_b² and not n_x².
     """
+    phi_val, g1_val, g2_val = args.phi_val, args.g1_val, args.g2_val
+    phi_ptr, phi_idx, g_ptr, g_idx = args.phi_ptr, args.phi_idx, args.g_ptr, args.g_idx
+    z_ptr, z_idx, z_val = args.z_ptr, args.z_idx, args.z_val
+    y_ptr, y_idx, y_val = args.y_ptr, args.y_idx, args.y_val
+    ch_kind, ch_zrow, ch_par, ch_order = args.ch_kind, args.ch_zrow, args.ch_par, args.ch_order
+    ch_slope, ch_kink = args.ch_slope, args.ch_kink
+    rule_table, fuzzy_mode, dt = args.rule_table, args.fuzzy_mode, args.dt
+    w_plus, w_minus, scen, x0 = args.w_plus, args.w_minus, args.scen, args.x0
+    n_steps, win_k0, win_k1, band = args.n_steps, args.win_k0, args.win_k1, args.band
+    store_every, xmax = args.store_every, args.xmax
+    store, integ, ymax, ymin = args.store, args.integ, args.ymax, args.ymin
+    t_last, yfin, active, t_div = args.t_last, args.yfin, args.active, args.t_div
     nx, nm = x0.shape
     nv = ch_kind.shape[0]
     nw = w_plus.shape[2]
@@ -419,6 +455,7 @@ def etd2_batch(
         ch_par,
         ch_order,
         ch_slope,
+        ch_kink,
         bl_mem,
         True,
         rule_table,
@@ -470,6 +507,7 @@ def etd2_batch(
             ch_par,
             ch_order,
             ch_slope,
+            ch_kink,
             bl_mem,
             False,
             rule_table,
@@ -490,8 +528,7 @@ def etd2_batch(
                 src = nx + nw + j if j < nv else nx + (j - nv)
                 for m in range(nm):
                     sa[i, m] += g2_val[p, m] * (sa[src, m] - un[j, m])
-        if kink:
-            _kink_terms(sa, g1_val, ch_kind, ch_par, zc, zp, kc_ptr, kc_row, kc_p, kfac)
+        _kink_terms(sa, g1_val, ch_kink, ch_par, zc, zp, kc_ptr, kc_row, kc_p, kfac)
         # divergence guard: max |x| beyond xmax, or NaN (then the sum is NaN)
         for m in range(nm):
             big[m] = 0.0
@@ -518,6 +555,7 @@ def etd2_batch(
             ch_par,
             ch_order,
             ch_slope,
+            ch_kink,
             bl_mem,
             True,
             rule_table,

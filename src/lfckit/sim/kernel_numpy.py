@@ -2,14 +2,19 @@
 
 Same scheme (ETD2RK), written with dense matrices and ``einsum`` over the member axis, without
 sparsity or in-place tricks. Slow; for verification only. Delay channels keep their whole input
-history in a list (the numba kernel keeps a ring buffer).
+history in a list (the numba kernel keeps a ring buffer). It returns the trajectory only: the
+indices the kernel accumulates on the fly are checked against quadratures of this trajectory
+(``tests/sim/test_kernel_twin.py``).
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 import numpy as np
 
-from lfckit.sim.assemble import CH_BACKLASH, CH_DEADZONE, CH_DELAY, CH_FUZZY, CH_SAT, LinearCore
+from lfckit.sim.assemble import LinearCore
+from lfckit.sim.channels import CH_BACKLASH, CH_DEADZONE, CH_DELAY, CH_FUZZY, CH_SAT, KINDS
 from lfckit.sim.plan import channel_slopes, delay_steps, discretize, split_channels
 
 __all__ = ["etd2_numpy"]
@@ -28,7 +33,11 @@ def _channels(
     step: int = 0,
     dt: float = 1.0,
     zs: dict | None = None,
+    vs: dict | None = None,
 ) -> None:
+    """Evaluate every channel (the laws of :mod:`lfckit.sim.channels`), writing the residual
+    ``phi(z) − σ z`` into ``s[:, nx + nw + k]``; ``zs``/``vs`` collect the first input and the
+    output of each channel."""
     from lfckit.control._fuzzy_kernel import fuzzy_infer
 
     for k in core.ch_order:
@@ -71,15 +80,18 @@ def _channels(
             z2 = np.einsum("mc,mc->m", Sz[:, r + 1, :], s)
             f = getattr(fuzzy_infer, "py_func", fuzzy_infer)
             v = np.array([f(a, b, core.rule_table, core.fuzzy_mode) for a, b in zip(z, z2)])
-        else:  # pragma: no cover
-            raise ValueError(kind)
+        else:
+            raise ValueError(f"the NumPy twin has no channel kind {kind}")
+        if vs is not None:
+            vs[int(k)] = v
         s[:, nx + nw + k] = v - sl[k] * z
 
 
 def _kink(core: LinearCore, G1: np.ndarray, zc: dict, zp: dict) -> np.ndarray:
-    """The dead-zone kink term of :func:`lfckit.sim.kernel._kink_terms`, shape (M, nx)."""
+    """The kink term of :func:`lfckit.sim.kernel._kink_terms` (thresholds ±θ0 of the kinds with
+    ``kink``: dead zones), shape (M, nx)."""
     out = np.zeros(G1.shape[:2])
-    for k in np.flatnonzero(core.ch_kind == CH_DEADZONE):
+    for k in np.flatnonzero([KINDS[c].kink for c in core.ch_kind]):
         z0, dz = zc[int(k)], zp[int(k)] - zc[int(k)]
         hw = core.ch_par[:, k, 0]
         fac = np.zeros_like(z0)
@@ -98,13 +110,18 @@ def etd2_numpy(
     w_minus: np.ndarray,
     dt: float,
     n_steps: int,
-    slopes: dict[int, float] | None = None,
-    kink: bool = True,
-) -> np.ndarray:
+    slopes: Mapping[str, float] | None = None,
+    *,
+    kink_terms: bool = True,
+    channels: bool = False,
+) -> np.ndarray | tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Integrate and return the outputs ``y`` at every grid point, shape (n_steps+1, M, ny).
 
-    ``w_plus``/``w_minus`` have shape (n_steps + 1, nw) and are shared by all members.
-    ``kink`` adds the dead-zone kink term (as the numba kernel's default).
+    ``w_plus``/``w_minus`` have shape (n_steps + 1, nw) and are shared by all members;
+    ``slopes`` as :func:`lfckit.sim.plan.channel_slopes`. ``kink_terms`` adds the dead-zone
+    kink term (as the numba kernel's default). With ``channels``, also return each channel's
+    first input ``z`` and output ``v`` at every grid point (the committed values), each of
+    shape (n_steps+1, M, nv): ``(y, z, v)``.
     """
     m, nx, _ = core.A.shape
     nw, nv = core.Bw.shape[2], core.Bv.shape[2]
@@ -118,8 +135,11 @@ def etd2_numpy(
     hist: dict = {}
     zc: dict = {}
     zp: dict = {}
-    _channels(core, Sz, sl, s, nx, nw, mem, True, hist, 0, dt, zc)
+    vc: dict = {}
+    _channels(core, Sz, sl, s, nx, nw, mem, True, hist, 0, dt, zc, vc)
     ys = [np.einsum("myc,mc->my", Sy, s)]
+    z_rec = [_stack(zc, nv, m)]
+    v_rec = [_stack(vc, nv, m)]
     for k in range(n_steps):
         un = np.concatenate([s[:, nx + nw :], s[:, nx : nx + nw]], axis=1)
         a = np.einsum("mij,mj->mi", Phi, s[:, :nx]) + np.einsum("mij,mj->mi", G1, un)
@@ -130,9 +150,22 @@ def etd2_numpy(
         ua = np.concatenate([sa[:, nx + nw :], sa[:, nx : nx + nw]], axis=1)
         s = sa.copy()
         s[:, :nx] = a + np.einsum("mij,mj->mi", G2, ua - un)
-        if kink:
+        if kink_terms:
             s[:, :nx] += _kink(core, G1, zc, zp)
         s[:, nx : nx + nw] = w_plus[k + 1]
-        _channels(core, Sz, sl, s, nx, nw, mem, True, hist, k + 1, dt, zc)
+        _channels(core, Sz, sl, s, nx, nw, mem, True, hist, k + 1, dt, zc, vc)
         ys.append(np.einsum("myc,mc->my", Sy, s))
+        if channels:
+            z_rec.append(_stack(zc, nv, m))
+            v_rec.append(_stack(vc, nv, m))
+    if channels:
+        return np.array(ys), np.array(z_rec), np.array(v_rec)
     return np.array(ys)
+
+
+def _stack(d: dict, nv: int, m: int) -> np.ndarray:
+    """Per-channel values {k: (M,)} as an array (M, nv)."""
+    out = np.zeros((m, nv))
+    for k, v in d.items():
+        out[:, k] = v
+    return out

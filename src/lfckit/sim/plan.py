@@ -2,25 +2,25 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.linalg import expm
 
-from lfckit.sim.assemble import CH_BACKLASH, CH_DEADZONE, CH_DELAY, CH_FUZZY, CH_SAT, LinearCore
+from lfckit.sim.assemble import LinearCore
+from lfckit.sim.channels import CH_SAT, KINDS, slope_table
+from lfckit.sim.kernel import KernelArgs
 
 __all__ = [
-    "DEFAULT_SLOPES",
     "Plan",
+    "channel_slopes",
     "coupling_strength",
     "delay_steps",
     "discretize",
     "make_plan",
     "split_channels",
 ]
-
-#: nominal slope σ of each channel kind folded into the exactly-integrated linear part
-DEFAULT_SLOPES = {CH_SAT: 1.0, CH_DEADZONE: 1.0, CH_BACKLASH: 1.0, CH_FUZZY: 0.0, CH_DELAY: 0.0}
 
 
 def delay_steps(tau: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
@@ -41,7 +41,7 @@ def delay_steps(tau: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
 def _kernel_par(core: LinearCore, dt: float) -> np.ndarray:
     """Channel parameters for the kernel: delays in seconds become (steps, fraction)."""
     par = core.ch_par
-    is_delay = core.ch_kind == CH_DELAY
+    is_delay = np.array([KINDS[k].delay for k in core.ch_kind], dtype=bool)
     if not np.any(is_delay):
         return par
     par = par.copy()
@@ -86,10 +86,10 @@ def split_channels(
     return dx[:, :, :nx], dx[:, :, nx : nx + nw], dx[:, :, nx + nw :], Sz, Sy
 
 
-def channel_slopes(core: LinearCore, slopes: dict[int, float] | None = None) -> np.ndarray:
-    """σ per channel from the defaults (or a mapping kind → slope); 0 for coupling channels."""
-    table = DEFAULT_SLOPES if slopes is None else {**DEFAULT_SLOPES, **slopes}
-    sl = np.array([table[int(k)] for k in core.ch_kind], dtype=float)
+def channel_slopes(core: LinearCore, slopes: Mapping[str, float] | None = None) -> np.ndarray:
+    """σ per channel: each kind's default (:attr:`lfckit.sim.channels.ChannelKind.slope`),
+    overridden by ``{kind name: σ}`` (``{"saturation": 0.0}``); 0 for coupling channels."""
+    sl = slope_table(slopes)[core.ch_kind]
     if core.ch_explicit is not None:
         sl[core.ch_explicit] = 0.0
     return sl
@@ -269,6 +269,7 @@ class Plan:
     ch_par: np.ndarray
     ch_order: np.ndarray
     ch_slope: np.ndarray
+    ch_kink: np.ndarray
     rule_table: np.ndarray
     fuzzy_mode: int
     dt: float
@@ -308,6 +309,97 @@ class Plan:
         for arr in (self.phi_val, self.g1_val, self.g2_val):
             arr[:, bad] = 0.0
 
+    def kernel_args(
+        self,
+        w_plus: np.ndarray,
+        w_minus: np.ndarray,
+        n_steps: int,
+        *,
+        members: np.ndarray | None = None,
+        scen: np.ndarray | None = None,
+        x0: np.ndarray | None = None,
+        windows: Sequence[tuple[int, int]] | None = None,
+        band: np.ndarray | None = None,
+        store_every: int = 0,
+        xmax: float = np.inf,
+    ) -> KernelArgs:
+        """The arguments of :func:`lfckit.sim.kernel.etd2_batch` for some of the members, with
+        fresh output arrays (read them from the result after the call).
+
+        Parameters
+        ----------
+        w_plus, w_minus : ndarray (n_scen, n_steps + 1, nw)
+            Load tables at the right and left limits of every grid point.
+        n_steps : int
+        members : int array, optional
+            The plan's members to integrate (default all), in this order.
+        scen : int array (k,), optional
+            Each member's load table (default 0).
+        x0 : ndarray (nx, k), optional
+            Initial state (default 0).
+        windows : list of (k0, k1), steps, optional
+            Index windows (default the whole horizon ``(0, n_steps)``).
+        band : ndarray (ny,), optional
+            Settling band per output (default 0).
+        store_every : int
+            Store the outputs every this many steps (0: never).
+        xmax : float
+            Divergence bound on ``max |x|``.
+        """
+        sel = np.arange(self.phi_val.shape[1]) if members is None else np.asarray(members)
+        k = sel.size
+        nv = self.ch_kind.shape[0]
+        ny = self.y_ptr.size - 1
+        win = np.array([(0, n_steps)] if windows is None else windows, dtype=np.int64)
+        nwin = win.shape[0]
+        n_store = n_steps // store_every + 1 if store_every > 0 else 0
+
+        def take(a: np.ndarray) -> np.ndarray:
+            return np.ascontiguousarray(a[..., sel])
+
+        return KernelArgs(
+            phi_val=take(self.phi_val),
+            g1_val=take(self.g1_val),
+            g2_val=take(self.g2_val),
+            phi_ptr=self.phi_ptr,
+            phi_idx=self.phi_idx,
+            g_ptr=self.g_ptr,
+            g_idx=self.g_idx,
+            z_ptr=self.z_ptr,
+            z_idx=self.z_idx,
+            z_val=take(self.z_val),
+            y_ptr=self.y_ptr,
+            y_idx=self.y_idx,
+            y_val=take(self.y_val),
+            ch_kind=self.ch_kind,
+            ch_zrow=self.ch_zrow,
+            ch_par=take(self.ch_par),
+            ch_order=self.ch_order,
+            ch_slope=self.ch_slope,
+            ch_kink=self.ch_kink,
+            rule_table=self.rule_table,
+            fuzzy_mode=int(self.fuzzy_mode),
+            dt=float(self.dt),
+            w_plus=np.ascontiguousarray(w_plus, dtype=float),
+            w_minus=np.ascontiguousarray(w_minus, dtype=float),
+            scen=np.zeros(k, dtype=np.int64) if scen is None else np.array(scen, dtype=np.int64),
+            x0=np.zeros((self.nx, k)) if x0 is None else np.array(x0, dtype=float, order="C"),
+            n_steps=int(n_steps),
+            win_k0=np.ascontiguousarray(win[:, 0]),
+            win_k1=np.ascontiguousarray(win[:, 1]),
+            band=np.zeros(ny) if band is None else np.array(band, dtype=float),
+            store_every=int(store_every),
+            xmax=float(xmax),
+            store=np.zeros((n_store, ny, k)),
+            integ=np.zeros((nwin, ny, 4, k)),
+            ymax=np.full((nwin, ny, k), -np.inf),
+            ymin=np.full((nwin, ny, k), np.inf),
+            t_last=np.full((nwin, ny, k), -1.0),
+            yfin=np.zeros((nwin, ny, k)),
+            active=np.zeros((nv, k)),
+            t_div=np.full(k, np.inf),
+        )
+
 
 def _pattern(S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Per row of a stack (M, r, c), the columns non-zero for some member (ascending)."""
@@ -323,8 +415,26 @@ def _gather(S: np.ndarray, ptr: np.ndarray, idx: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(S[:, rows, idx].T)
 
 
-def make_plan(core: LinearCore, dt: float, slopes: dict[int, float] | None = None) -> Plan:
-    """Discretise and lay out a compiled batch for :func:`lfckit.sim.kernel.etd2_batch`."""
+def make_plan(
+    core: LinearCore,
+    dt: float,
+    slopes: Mapping[str, float] | None = None,
+    *,
+    kink_terms: bool = True,
+) -> Plan:
+    """Discretise and lay out a compiled batch for :func:`lfckit.sim.kernel.etd2_batch`.
+
+    Parameters
+    ----------
+    core : LinearCore
+    dt : float, s
+    slopes : dict, optional
+        Nominal slope σ per channel kind name (default: each kind's, see
+        :func:`channel_slopes`).
+    kink_terms : bool
+        Add the kink term of a threshold crossing (:func:`lfckit.sim.kernel._kink_terms`) to
+        the channels whose kind has it (dead zones).
+    """
     sl = channel_slopes(core, slopes)
     A, Bw, Br, Sz, Sy = split_channels(core, sl)
     Bu = np.concatenate([Br, Bw], axis=2)
@@ -358,6 +468,7 @@ def make_plan(core: LinearCore, dt: float, slopes: dict[int, float] | None = Non
         ch_par=inner(_kernel_par(core, dt)),
         ch_order=core.ch_order,
         ch_slope=sl,
+        ch_kink=np.array([kink_terms and KINDS[k].kink for k in core.ch_kind], dtype=np.bool_),
         rule_table=core.rule_table,
         fuzzy_mode=core.fuzzy_mode,
         dt=dt,

@@ -17,8 +17,15 @@ from pathlib import Path
 from typing import Annotated, Literal, Self
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
+from lfckit.config.address import (
+    Address,
+    check_area,
+    controller_param_names,
+    split_address,
+    system_names,
+)
 from lfckit.errors import ConfigError
 
 __all__ = [
@@ -363,28 +370,28 @@ LoadSpec = Annotated[
     Field(discriminator="type"),
 ]
 
-AREA_PARAMS = ("D", "M", "R", "B", "Tg", "Tt")
-
-
-#: parameters of the units (``unit = j`` selects one unit of a multi-unit area)
-UNIT_PARAMS = ("R", "Tg", "Tt", "Kr", "Tr", "Rt", "Tw", "X", "Y", "b", "c", "T_F", "T_CR", "T_CD")
-
 
 class ParameterChange(BaseModel):
-    """Change an area or unit parameter for the whole run (Cases 5 and 6 of the paper).
+    """Change a system parameter for the whole run (Cases 5 and 6 of the paper).
 
     Parameters
     ----------
     param : str
-        An area parameter ``D``, ``M``, ``B``, or a unit parameter: ``R``, ``Tg``, ``Tt``
-        (thermal and reheat; ``Tg`` also hydro), ``Kr``, ``Tr`` (reheat; ``Tr`` also hydro's
-        reset time), ``Rt``, ``Tw`` (hydro), ``X``, ``Y``, ``b``, ``c``, ``T_F``, ``T_CR``,
-        ``T_CD`` (gas). Units as in :mod:`lfckit.system.units`.
+        A parameter of the area (``D``, ``M``, ``B``, ``delay``; ``R``, ``Tg``, ``Tt`` of its
+        implicit unit), of a unit type (``R``, ``Tg``, ``Tt``, ``Kr``, ``Tr``, ``Rt``, ``Tw``,
+        ``X``, ``Y``, ``b``, ``c``, ``T_F``, ``T_CR``, ``T_CD`` for the built-in types; units as
+        in :mod:`lfckit.system.units`) or of a device type: the names come from the models
+        (:func:`lfckit.config.address.system_names`). It may be a full parameter address
+        (:mod:`lfckit.config.address`), ``param = "Tw[1.2]"`` (or ``"Tw1.2"``) being
+        ``param = "Tw", area = 1, unit = 2``.
     area : int, optional
         Area number; omitted = every area.
     unit : int, optional
         For a unit parameter of an area with several ``units``: the unit, numbered from 1
         in the area's list. Omitted = every unit of the area that has the parameter.
+    device : int, optional
+        For a device parameter: the device, numbered from 1 among the area's devices.
+        Omitted = every device of the area that has the parameter.
     scale : float, optional
         Multiply the parameter.
     set : float, optional
@@ -392,39 +399,82 @@ class ParameterChange(BaseModel):
     """
 
     model_config = _FROZEN
-    param: Literal[
-        "D",
-        "M",
-        "B",
-        "R",
-        "Tg",
-        "Tt",
-        "Kr",
-        "Tr",
-        "Rt",
-        "Tw",
-        "X",
-        "Y",
-        "b",
-        "c",
-        "T_F",
-        "T_CR",
-        "T_CD",
-    ]
+    param: str
     area: AreaNo | None = None
     unit: AreaNo | None = None
+    device: AreaNo | None = None
     scale: Positive | None = None
     set: Positive | None = None
+
+    @model_validator(mode="before")
+    @classmethod
+    def _address(cls, data: object) -> object:
+        if not isinstance(data, dict) or not isinstance(data.get("param"), str):
+            return data
+        names = system_names()
+        text = data["param"]
+        if text in names:
+            return data
+        try:
+            name, index = split_address(text, names)
+        except ValueError:
+            return data  # the field validator names the valid parameters
+        if not index:
+            return data
+        given = [k for k in ("area", "unit", "device") if data.get(k) is not None]
+        if given:
+            raise ValueError(
+                f"param {text!r} already holds the area (and unit); remove {', '.join(given)}"
+            )
+        out = {**data, "param": name, "area": index[0]}
+        if len(index) > 1:
+            out["device" if names.get(name) == "device" else "unit"] = index[1]
+        return out
+
+    @field_validator("param")
+    @classmethod
+    def _known(cls, value: str) -> str:
+        names = system_names()
+        if value not in names:
+            raise ValueError(
+                f"unknown parameter {value!r}; system parameters are {', '.join(names)}"
+                + _controller_hint(value)
+            )
+        return value
 
     @model_validator(mode="after")
     def _check(self) -> Self:
         if (self.scale is None) == (self.set is None):
             raise ValueError("a parameter change needs exactly one of 'scale' or 'set'")
-        if self.unit is not None and self.param not in UNIT_PARAMS:
+        kind = system_names()[self.param]
+        if self.unit is not None and kind != "unit":
             raise ValueError(
-                f"'{self.param}' is a parameter of the area, not of a unit; remove 'unit'"
+                f"'{self.param}' is a parameter of the {kind}, not of a unit; remove 'unit'"
             )
+        if self.device is not None and kind != "device":
+            raise ValueError(
+                f"'{self.param}' is a parameter of the {kind}, not of a device; remove 'device'"
+            )
+        if self.unit is not None and self.device is not None:
+            raise ValueError("give 'unit' or 'device', not both")
         return self
+
+    def addresses(self, n_areas: int) -> list[Address]:
+        """The parameter addresses this change sets (:mod:`lfckit.config.address`): one, or
+        one per area for a unit or device number without an area (that unit of every area)."""
+        sub = self.unit if self.unit is not None else self.device
+        if self.area is None:
+            if sub is None:
+                return [Address(self.param, (), "system")]
+            return [Address(self.param, (a, sub), "system") for a in range(1, n_areas + 1)]
+        index = (self.area,) + (() if sub is None else (sub,))
+        return [Address(self.param, index, "system")]
+
+
+def _controller_hint(name: str) -> str:
+    if name in controller_param_names():
+        return " (a controller parameter: scenario changes alter the system, not the controller)"
+    return ""
 
 
 class Scenario(BaseModel):
@@ -491,11 +541,7 @@ def load_grid(
     wm = np.zeros((n + 1, n_areas))
     eps = 1e-9 * scenario.dt
     for k, ld in enumerate(scenario.loads):
-        if ld.area > n_areas:
-            raise ConfigError(
-                f"refers to area {ld.area}, but the system has {n_areas} area(s)",
-                field=f"scenario.loads[{k + 1}].area",
-            )
+        check_area(ld.area, n_areas, field=f"scenario.loads[{k + 1}].area")
         col = ld.area - 1
         if isinstance(ld, LoadStep):
             wp[:, col] += np.where(t >= ld.at - eps, ld.size, 0.0)

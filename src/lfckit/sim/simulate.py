@@ -5,21 +5,21 @@ from __future__ import annotations
 import math
 import os
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
+from lfckit.config.address import set_system
 from lfckit.errors import ConfigError, SimulationError
-from lfckit.sim._cdm_bridge import resolve_controller
-from lfckit.sim.assemble import CH_SAT, CHANNEL_NAMES, assemble, structure_key
-from lfckit.sim.kernel import etd2_batch
+from lfckit.sim.assemble import assemble, structure_key
+from lfckit.sim.channels import CHANNEL_NAMES, KINDS, slope_table
+from lfckit.sim.kernel import OUTPUT_FIELDS, etd2_batch
 from lfckit.sim.plan import coupling_strength, make_plan, partition_core, state_blocks
 from lfckit.sim.result import SimulationResult
-from lfckit.sim.scenario import UNIT_PARAMS, Scenario, load_grid
+from lfckit.sim.scenario import Scenario, load_grid
 from lfckit.system.spec import System
 
 __all__ = ["Member", "apply_changes", "simulate_members"]
@@ -30,8 +30,6 @@ MAX_STORE_VALUES = 200_000_000
 MAX_STEPS = 20_000_000
 #: largest number of member-steps of one call (about an hour of kernel time)
 MAX_MEMBER_STEPS = 5_000_000_000
-#: add the kink term of piecewise-linear channels (see lfckit.sim.kernel._kink_terms)
-KINK_TERMS = 1
 #: "auto" partitioning (block-diagonal exact part) from this many areas and states, when the
 #: inter-area coupling is weak on the step scale (:func:`lfckit.sim.plan.coupling_strength`
 #: at most PARTITION_MAX_COUPLING)
@@ -78,74 +76,21 @@ class Member:
 
 
 def apply_changes(system: System, scenario: Scenario) -> System:
-    """The system with the scenario's parameter changes applied.
+    """The system with the scenario's parameter changes applied, in order.
 
-    An area parameter (D, M, B) changes the area. A unit parameter changes the area's
-    implicit thermal unit (R, Tg, Tt of an area without ``units``), or, in an area with
-    ``units``, the unit ``unit`` (or every unit that has the parameter). ``B`` keeps its value
-    when ``D`` or ``R`` change (it is a controller setting).
+    Each change is a parameter address (:mod:`lfckit.config.address`, which states what an
+    area, unit or device parameter changes): an area parameter (D, M, B) changes the area; a
+    unit parameter the area's implicit thermal unit (R, Tg, Tt of an area without ``units``)
+    or, in an area with ``units``, the unit ``unit`` (or every unit that has the parameter);
+    a device parameter the device ``device`` of the area (or every device that has it).
+    ``B`` keeps its value when ``D`` or ``R`` change (it is a controller setting).
     """
     for k, ch in enumerate(scenario.changes):
-        where = f"scenario.changes[{k + 1}]"
-        areas = range(1, system.n_areas + 1) if ch.area is None else [ch.area]
-        for a in areas:
-            if a > system.n_areas:
-                raise ConfigError(
-                    f"refers to area {a}, but the system has {system.n_areas} area(s)",
-                    field=f"{where}.area",
-                )
-            area = system.areas[a - 1]
-            if area.units is None or ch.param not in UNIT_PARAMS:
-                if ch.unit is not None and ch.unit != 1:
-                    raise ConfigError(
-                        f"area {a} has one (implicit) unit, got unit = {ch.unit}",
-                        field=f"{where}.unit",
-                    )
-                old = getattr(area, ch.param, None)
-                if old is None:
-                    raise ConfigError(
-                        f"area {a} has no parameter '{ch.param}'", field=f"{where}.param"
-                    )
-                new = old * ch.scale if ch.scale is not None else ch.set
-                system = system.with_area(a, **{ch.param: new})
-                continue
-            system = _change_units(system, a, ch, where)
+        for addr in ch.addresses(system.n_areas):
+            system = set_system(
+                system, addr, set=ch.set, scale=ch.scale, field=f"scenario.changes[{k + 1}]"
+            )
     return system
-
-
-def _change_units(system: System, a: int, ch: Any, where: str) -> System:
-    units = list(system.areas[a - 1].units or [])
-    if ch.unit is not None and ch.unit > len(units):
-        raise ConfigError(
-            f"area {a} has {len(units)} unit(s), got unit = {ch.unit}", field=f"{where}.unit"
-        )
-    picked = (
-        [ch.unit - 1]
-        if ch.unit is not None
-        else [j for j, u in enumerate(units) if ch.param in type(u).model_fields]
-    )
-    if not picked or ch.param not in type(units[picked[0]]).model_fields:
-        u = units[picked[0]] if picked else None
-        has = ", ".join(sorted({u.type for u in units}))
-        raise ConfigError(
-            (
-                f"unit {ch.unit} of area {a} ({u.type}) has no parameter '{ch.param}'"
-                if u is not None
-                else f"no unit of area {a} ({has}) has the parameter '{ch.param}'"
-            ),
-            field=f"{where}.param",
-        )
-    for j in picked:
-        old = getattr(units[j], ch.param)
-        new = old * ch.scale if ch.scale is not None else ch.set
-        try:
-            units[j] = type(units[j]).model_validate({**units[j].model_dump(), ch.param: new})
-        except ValueError as exc:  # pydantic's ValidationError is a ValueError
-            raise ConfigError(
-                f"area {a}, unit {j + 1}: {ch.param} = {new:g} is not valid: {exc}",
-                field=f"{where}.param",
-            ) from None
-    return system.with_area(a, units=units)
 
 
 @dataclass
@@ -162,8 +107,9 @@ def simulate_members(
     decimate: int | None = None,
     xmax: float = DEFAULT_XMAX,
     signals: Sequence[str] | None = None,
-    slopes: dict[int, float] | str = "auto",
+    slopes: Mapping[str, float] | str | None = "auto",
     partition: bool | str = "auto",
+    kink_terms: bool = True,
 ) -> list[SimulationResult]:
     """Simulate many members, batching those of equal structure and time grid.
 
@@ -183,11 +129,13 @@ def simulate_members(
     signals : sequence of str, optional
         Record only these signals (e.g. ``["df1", "df2"]`` when tuning); default all of
         ``df, dptie, dpm, pg, u, ace`` per area.
-    slopes : "auto" or dict
+    slopes : "auto", dict or None
         Nominal channel slopes folded into the exact linear part (see
-        :func:`lfckit.sim.plan.split_channels`). ``"auto"``: σ = 1 for every rate limit, dead
-        zone and backlash, and a batch whose rate limits bind more than 20 % of the horizon is
-        rerun with σ = 0 for them. A dict ``{channel kind: σ}`` fixes them.
+        :func:`lfckit.sim.plan.split_channels`). ``"auto"``: each kind's default
+        (:data:`lfckit.sim.channels.KINDS`; σ = 1 for every rate limit, dead zone and
+        backlash), and a member whose rate limits bind more than 20 % of the horizon is rerun
+        with σ = 0 for them. A dict ``{kind name: σ}`` (e.g. ``{"saturation": 0.0}``) fixes
+        those kinds and the defaults for the others; None: the defaults, no rerun.
     partition : "auto" or bool
         Integrate each area's block exactly and the inter-area coupling as explicit channels
         (:func:`lfckit.sim.plan.partition_core`): a step then costs about Σ n_area² instead
@@ -197,7 +145,22 @@ def simulate_members(
         PID's derivative or a CDM controller, whose high-frequency gain puts the tie-line
         power of the neighbour straight into the governor (explicit coupling then costs
         1e-2 in the indices at 5 ms instead of 1e-4).
+    kink_terms : bool
+        Add the second-order kink term of a step in which a dead zone's input crosses a
+        threshold (:func:`lfckit.sim.kernel._kink_terms`); False only to measure what it buys
+        (``benchmarks/bench_accuracy.py``).
     """
+    if isinstance(slopes, str):
+        if slopes != "auto":
+            raise ConfigError(
+                f"slopes must be 'auto', None or a dict, got {slopes!r}", field="slopes"
+            )
+    elif slopes is not None:
+        if not isinstance(slopes, Mapping):
+            raise ConfigError(
+                f"slopes must be 'auto', None or a dict, got {slopes!r}", field="slopes"
+            )
+        slope_table(slopes)  # unknown kind names are errors here, before any work
     total = 0
     for mb in members:
         n = mb.scenario.n_steps
@@ -219,7 +182,7 @@ def simulate_members(
         sysc = apply_changes(mb.system, mb.scenario)
         systems.append(sysc)
         # controllers designed from the plant (CDM from τ, γ, K_B0) use the nominal system
-        ctrl = resolve_controller(mb.system, mb.controller)
+        ctrl = mb.controller.for_simulation(mb.system)
         ctrls.append(ctrl)
         key = (structure_key(sysc, ctrl), mb.scenario.dt, mb.scenario.n_steps)
         groups.setdefault(key, _Batch()).idx.append(i)
@@ -237,6 +200,7 @@ def simulate_members(
             signals,
             slopes,
             partition,
+            kink_terms,
         )
         for i, r in zip(batch.idx, res, strict=True):
             results[i] = r
@@ -255,6 +219,7 @@ def _run_batch(
     signals,
     slopes,
     partition,
+    kink_terms,
 ):
     t_start = time.perf_counter()
     sc0: Scenario = members[0].scenario
@@ -309,7 +274,6 @@ def _run_batch(
         )
     nwin = len(windows)
     nv = core.ch_kind.shape[0]
-    x0 = np.zeros((core.nx, m))
     # large multi-area systems: block-diagonal exact part, inter-area coupling explicit
     blocks = state_blocks(core)
     n_blocks = np.unique(blocks).size
@@ -320,106 +284,60 @@ def _run_batch(
             and coupling_strength(core, blocks, dt) <= PARTITION_MAX_COUPLING
         )
     kcore = partition_core(core, blocks) if partition and n_blocks > 1 else core
-    nv_k = kcore.ch_kind.shape[0]
     threads = kernel_threads()
 
     def run(slopes, members_idx):
         """Integrate the members ``members_idx`` with the given channel slopes."""
         with np.errstate(over="ignore", invalid="ignore"):
-            plan = make_plan(kcore, dt, slopes)
+            plan = make_plan(kcore, dt, slopes, kink_terms=kink_terms)
         # a member whose discretisation overflowed (absurd parameters) is marked diverged at
         # t = 0 and integrated as zeros, so its neighbours in the batch are unaffected
         bad = ~plan.finite_members()
         if bad.any():
             plan.zero_members(bad)
-        k = len(members_idx)
-        out = dict(
-            store=np.zeros((n_store, ny, k)),
-            integ=np.zeros((nwin, ny, 4, k)),
-            ymax=np.full((nwin, ny, k), -np.inf),
-            ymin=np.full((nwin, ny, k), np.inf),
-            t_last=np.full((nwin, ny, k), -1.0),
-            yfin=np.zeros((nwin, ny, k)),
-            active=np.zeros((nv_k, k)),
-            t_div=np.full(k, np.inf),
-        )
+
+        def one(sel):
+            args = plan.kernel_args(
+                w_plus,
+                w_minus,
+                n_steps,
+                members=sel,
+                scen=scen[sel],
+                windows=list(zip(win_k0, win_k1, strict=True)),
+                band=band,
+                store_every=decimate if store else 0,
+                xmax=xmax,
+            )
+            etd2_batch(args)
+            return args
+
         # Members are integrated in chunks of at most CHUNK: each chunk's matrices and states
         # stay in the L1/L2 cache for the whole time loop, and its member loops vectorise.
         # Chunks run on `threads` threads (the kernel releases the GIL).
-        size = CHUNK
-
-        def one(c0):
-            sel = members_idx[c0 : c0 + size]
-
-            def ch(a, sel=sel):
-                return np.ascontiguousarray(a[..., sel])
-
-            o = {key: ch(v, np.arange(c0, c0 + len(sel))) for key, v in out.items()}
-            etd2_batch(
-                ch(plan.phi_val),
-                ch(plan.g1_val),
-                ch(plan.g2_val),
-                plan.phi_ptr,
-                plan.phi_idx,
-                plan.g_ptr,
-                plan.g_idx,
-                plan.z_ptr,
-                plan.z_idx,
-                ch(plan.z_val),
-                plan.ch_kind,
-                plan.ch_zrow,
-                ch(plan.ch_par),
-                plan.ch_order,
-                plan.ch_slope,
-                plan.y_ptr,
-                plan.y_idx,
-                ch(plan.y_val),
-                w_plus,
-                w_minus,
-                scen[sel].copy(),
-                ch(x0),
-                dt,
-                n_steps,
-                win_k0,
-                win_k1,
-                band,
-                decimate if store else 0,
-                o["store"],
-                float(xmax),
-                plan.rule_table,
-                plan.fuzzy_mode,
-                o["integ"],
-                o["ymax"],
-                o["ymin"],
-                o["t_last"],
-                o["yfin"],
-                o["active"],
-                o["t_div"],
-                KINK_TERMS,
-            )
-            for key, v in o.items():
-                out[key][..., c0 : c0 + len(sel)] = v
-
-        starts = range(0, k, size)
-        if threads > 1 and len(starts) > 1:
+        chunks = [members_idx[c0 : c0 + CHUNK] for c0 in range(0, len(members_idx), CHUNK)]
+        if threads > 1 and len(chunks) > 1:
             with ThreadPoolExecutor(max_workers=threads) as pool:
-                list(pool.map(one, starts))
+                done = list(pool.map(one, chunks))
         else:
-            for c0 in starts:
-                one(c0)
+            done = [one(sel) for sel in chunks]
+        out = {
+            key: np.concatenate([getattr(a, key) for a in done], axis=-1) for key in OUTPUT_FIELDS
+        }
         out["t_div"][bad[members_idx]] = 0.0
         return out
 
     everyone = np.arange(m)
     o = run(None if slopes == "auto" else slopes, everyone)
-    # A rate limit that binds most of the time is integrated more accurately with its
-    # binding regime (σ = 0) in the exact part: rerun those members once (see plan.py). The
-    # decision is per member, so a member's result never depends on its batch-mates.
-    if slopes == "auto" and nv and np.any(core.ch_kind == CH_SAT):
-        sat = core.ch_kind == CH_SAT
-        redo = np.flatnonzero((o["active"][:nv][sat] > 0.2 * t_end).any(axis=0))
+    # A channel that binds most of the time (a rate limit) is integrated more accurately with
+    # its binding regime in the exact part (the kind's slope_binding, σ = 0): rerun those
+    # members once (see plan.py). The decision is per member, so a member's result never
+    # depends on its batch-mates.
+    rerun = [k for k in KINDS if k.slope_binding is not None and np.any(core.ch_kind == k.code)]
+    if slopes == "auto" and nv and rerun:
+        binds = np.isin(core.ch_kind, [k.code for k in rerun])
+        redo = np.flatnonzero((o["active"][:nv][binds] > 0.2 * t_end).any(axis=0))
         if redo.size:
-            o2 = run({CH_SAT: 0.0}, redo)
+            o2 = run({k.name: k.slope_binding for k in rerun}, redo)
             for key in o:
                 o[key][..., redo] = o2[key]
     store_arr, integ, ymax, ymin = o["store"], o["integ"], o["ymax"], o["ymin"]

@@ -12,7 +12,9 @@ The model of area *i* (paper eqs. 1–4, non-reheat thermal unit)::
     ACE_i      = B_i Δf_i + ΔPtie_i
 
 Several units per area (reheat, hydro, gas; participation factors) and a communication delay
-of the control signal are described in :mod:`lfckit.system.units` and :class:`Area`.
+of the control signal are described in :mod:`lfckit.system.units` and :class:`Area`; devices
+driven by an area's Δf (storage), which add ΔPd to its power balance, in
+:mod:`lfckit.system.devices`.
 
 The GRC clips a rate (default dΔPm/dt) to ±``grc`` pu/s; the GDB acts on the governor input
 ``ΔPc_i − Δf_i/R_i`` (dead zone or backlash of total width ``width`` pu), or replaces the
@@ -24,13 +26,19 @@ from __future__ import annotations
 import math
 from typing import Annotated, Self
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, SerializeAsAny, model_validator
 
-from lfckit.system.units import GDB, GRC, GasUnit, HydroUnit, ReheatUnit, ThermalUnit, UnitSpec
+from lfckit.config.areas import check_area
+from lfckit.system._registry import numeric_fields, reserve_params
+from lfckit.system.devices import Device, parse_device
+from lfckit.system.units import GDB, GRC, ThermalUnit, Unit, parse_unit
 
-Unit = ThermalUnit | ReheatUnit | HydroUnit | GasUnit
+#: a unit table, validated by the class its ``type`` tag names in the unit registry
+UnitSpec = SerializeAsAny[Annotated[Unit, BeforeValidator(parse_unit)]]
+#: a device table, validated by the class its ``type`` tag names in the device registry
+DeviceSpec = SerializeAsAny[Annotated[Device, BeforeValidator(parse_device)]]
 
-__all__ = ["GDB", "GRC", "Area", "System", "TieLine"]
+__all__ = ["GDB", "GRC", "Area", "System", "TieLine", "area_params"]
 
 _FROZEN = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, validate_default=True)
 
@@ -59,8 +67,9 @@ class Area(BaseModel):
     gdb : GDB, optional
         Governor dead band of the implicit unit.
     units : list of unit specs, optional
-        Several units (``type = "thermal" | "reheat" | "hydro" | "gas"``, see
-        :mod:`lfckit.system.units`) with participation factors ``alpha`` summing to 1; they
+        Several units (``type`` one of the registered unit types: ``"thermal"``, ``"reheat"``,
+        ``"hydro"``, ``"gas"``, see :mod:`lfckit.system.units`) with participation factors
+        ``alpha`` summing to 1; they
         replace the implicit unit, so ``R``, ``Tg``, ``Tt``, ``grc`` and ``gdb`` then belong to
         each unit and must not be given on the area.
     delay : float, s, optional
@@ -166,6 +175,15 @@ class Area(BaseModel):
         return self.D + sum(1.0 / u.R for u in self.unit_list)
 
 
+def area_params() -> tuple[str, ...]:
+    """Names of the numeric parameters of an area (``D, M, R, B, Tg, Tt, delay``), from the
+    :class:`Area` model; ``R``, ``Tg``, ``Tt`` are those of the implicit thermal unit."""
+    return tuple(numeric_fields(Area))
+
+
+reserve_params("area", area_params())
+
+
 def _is_pos(x: object) -> bool:
     return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) and x > 0
 
@@ -225,22 +243,25 @@ class System(BaseModel):
         Area 1 first.
     tie_lines : list of TieLine
         Any graph over the areas; no duplicates.
+    devices : list of device specs, optional
+        Devices driven by an area's Δf that add ΔPd to its power balance (``type`` one of the
+        registered device types, ``area`` the area from 1; see :mod:`lfckit.system.devices`).
     """
 
     model_config = _FROZEN
     areas: list[Area] = Field(min_length=1, max_length=64)
     tie_lines: list[TieLine] = Field(default_factory=list, max_length=2016)
+    devices: list[DeviceSpec] = Field(default_factory=list, max_length=1024)
 
     @model_validator(mode="after")
     def _check(self) -> Self:
         n = len(self.areas)
         seen: set[frozenset[int]] = set()
+        for k, dev in enumerate(self.devices):
+            check_area(dev.area, n, field=f"devices[{k + 1}].area")
         for k, tl in enumerate(self.tie_lines):
             for a in tl.between:
-                if a > n:
-                    raise ValueError(
-                        f"tie_lines[{k + 1}] refers to area {a}, but the system has {n} area(s)"
-                    )
+                check_area(a, n, field=f"tie_lines[{k + 1}]")
             key = frozenset(tl.between)
             if key in seen:
                 raise ValueError(f"tie_lines[{k + 1}]: duplicate tie-line {list(tl.between)}")
@@ -251,6 +272,10 @@ class System(BaseModel):
     def n_areas(self) -> int:
         """Number of areas."""
         return len(self.areas)
+
+    def devices_of(self, area: int) -> list[Device]:
+        """The devices of an area (numbered from 1), in the order given."""
+        return [d for d in self.devices if d.area == area]
 
     def sum_T(self, area: int) -> float:
         """Σ_j T_ij of an area (numbered from 1), pu/Hz."""
@@ -267,4 +292,4 @@ class System(BaseModel):
         data = a.model_dump()
         data.update(changes)
         areas[index - 1] = Area.model_validate(data)
-        return System(areas=areas, tie_lines=list(self.tie_lines))
+        return System(areas=areas, tie_lines=list(self.tie_lines), devices=list(self.devices))

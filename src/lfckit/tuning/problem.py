@@ -5,41 +5,11 @@ A :class:`TuningProblem` is built from a case file's ``[tune]`` table. It maps a
 :func:`lfckit.sim.simulate_members` over the ``P × S`` members (candidates × scenarios), so the
 optimizer stays a pure ask/tell loop over a vectorised objective (STYLE rule 6).
 
-The ``[tune]`` table
---------------------
-::
-
-    [tune]
-    parameters = ["gamma", "tau", "kb0"]   # controller fields to tune
-    shared     = ["gamma", "tau"]          # one value for all areas (others: one per area)
-    lower      = [0.01, 0.1, 1.0]          # one per name (broadcast) or one per variable
-    upper      = [30.0, 3.0, 60.0]
-    objective  = "IAE"                     # ISE | ITSE | IAE | ITAE   (default IAE)
-    signals    = ["df1", "df2"]            # default: Δf of every area  (J of eq. 30)
-    window     = [0.0, 60.0]               # default: the whole horizon
-    combine    = "sum"                     # sum | max over the scenarios (default sum)
-    dt         = 0.005                     # integration step while tuning (default: the case's)
-    penalty    = 1e6                       # optional fixed cost of a failed candidate
-    max_hf_gain = 1e4                      # optional: |C(j∞)| above it counts as failed
-
-    [[tune.scenarios]]                     # optional; default: the case's scenario alone
-    name  = "nominal"
-    [[tune.scenarios]]
-    name  = "Tg, Tt +50 %"
-    scale = { Tg = 1.5, Tt = 1.5 }         # every area, or only ``area = k``
-    # set = { R = 2.5 }, loads = [ {type = "step", area = 1, size = 0.01, at = 5.0} ],
-    # weight = 1.0
-
-Every scenario entry modifies the case's ``[scenario]``: its parameter changes are appended to
-the base changes and its loads are added to the base loads.
-
-Variables
----------
-A per-area name ``p`` expands to ``p1 … pN`` (area order); a name listed in ``shared`` is one
-variable ``p`` for all areas. The CDM stability indices are a vector: ``gamma`` expands to
-``gamma1 … gammaK`` (K = the number of indices of the case's controller, 5 for the paper's
-design) and is always shared, as is ``tau``; ``kb0`` is per area unless shared. So the paper's
-CDM-OPT problem has the 8 variables ``gamma1..gamma5, tau, kb01, kb02``.
+The ``[tune]`` table and the variables it names (controller, area, unit and device parameters,
+by :mod:`lfckit.config.address`) are described in :mod:`lfckit.tuning.spec`. A candidate's
+system parameters are applied to the case's system (its *nominal* system); a controller
+designed from the plant (CDM from τ, γ, K_B0) is designed on that nominal system, and every
+scenario simulates the candidate's system with the scenario's changes.
 
 Objective
 ---------
@@ -54,8 +24,9 @@ keeps it an integral of the absolute error over all responses), it rewards impro
 every scenario and gives a smoother landscape to the optimizer. ``max`` is the minimax
 (worst-case) robust design.
 
-A candidate whose controller cannot be built (a :class:`~lfckit.errors.DesignError` of the CDM
-design, an invalid spec, a high-frequency gain above ``max_hf_gain``, see :func:`hf_gain`) or
+A candidate whose controller cannot be built (a :class:`~lfckit.errors.DesignError` of its
+design or realisation, an invalid spec or system value, a high-frequency gain above
+``max_hf_gain``, see :meth:`lfckit.control.Controller.hf_gain`) or
 whose simulation diverges in any scenario is worse than every stable one (finite, never
 NaN/inf). By default its cost is **graded** by how badly it fails, between P and 2P with P =
 :func:`failure_penalty` (twice the largest J that a non-diverging simulation can reach, every
@@ -79,132 +50,31 @@ import math
 import re
 import warnings
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Any
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import ValidationError
 
-from lfckit.config.case import Case, pydantic_error, read_toml
-from lfckit.control.spec import (
-    CDMController,
-    FuzzyPIPDController,
-    IController,
-    PIController,
-    PIDController,
-)
+from lfckit.config.address import get_value, set_controller_data, set_system
+from lfckit.config.areas import check_area
+from lfckit.config.case import Case
+from lfckit.config.errors import pydantic_error
+from lfckit.config.toml import read_toml
 from lfckit.errors import ConfigError, DesignError, LfcError
-from lfckit.sim._cdm_bridge import design_cdm_controller
 from lfckit.sim.result import INDEX_NAMES
-from lfckit.sim.scenario import LoadSpec, ParameterChange, Scenario
+from lfckit.sim.scenario import ParameterChange, Scenario
 from lfckit.sim.simulate import DEFAULT_XMAX, Member, simulate_members
+from lfckit.system.spec import System
+from lfckit.tuning.spec import TuneScenario, TuneSpec, Variable, expand_variables
 
-__all__ = ["TuneSpec", "TuningProblem", "failure_penalty", "hf_gain"]
+__all__ = ["TuneScenario", "TuneSpec", "TuningProblem", "failure_penalty"]
 
 #: violation of a candidate that yields no controller at all (the top of the graded scale)
 V_DESIGN = 100.0
 
-_FROZEN = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
-Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
-Finite = Annotated[float, Field(allow_inf_nan=False)]
-AreaParam = Literal["D", "M", "R", "B", "Tg", "Tt"]
-
-#: per controller type: the tunable per-area fields and the always-shared scalar fields
-_PER_AREA: dict[type, tuple[str, ...]] = {
-    IController: ("ki",),
-    PIController: ("kp", "ki"),
-    PIDController: ("kp", "ki", "kd"),
-    FuzzyPIPDController: ("ke", "kde", "kpi", "kpd"),
-    CDMController: ("kb0",),
-}
-_SHARED_ONLY: dict[type, tuple[str, ...]] = {
-    IController: (),
-    PIController: (),
-    PIDController: ("n",),
-    FuzzyPIPDController: ("n",),
-    CDMController: ("tau", "gamma"),
-}
 _SIGNAL = re.compile(r"^(df|dptie|dpm|pg|u|ace)(\d+)$")
-
-
-class TuneScenario(BaseModel):
-    """One ``[[tune.scenarios]]`` entry: a variant of the case's scenario.
-
-    Parameters
-    ----------
-    name : str, optional
-        Label (default ``"scenario k"``).
-    area : int, optional
-        Area the ``scale``/``set`` changes apply to (default: every area).
-    scale : dict, optional
-        Multiply area parameters, e.g. ``{Tg = 1.5, Tt = 1.5}``.
-    set : dict, optional
-        Replace area parameters.
-    loads : list, optional
-        Loads added to the case's loads (same tables as ``[[scenario.loads]]``).
-    weight : float
-        Weight of this scenario in the combination (default 1).
-    """
-
-    model_config = _FROZEN
-    name: str | None = None
-    area: Annotated[int, Field(ge=1)] | None = None
-    scale: dict[AreaParam, Positive] = Field(default_factory=dict)
-    set: dict[AreaParam, Positive] = Field(default_factory=dict)
-    loads: list[LoadSpec] = Field(default_factory=list)
-    weight: Positive = 1.0
-
-
-class TuneSpec(BaseModel):
-    """The validated ``[tune]`` table (see the module notes for every key)."""
-
-    model_config = _FROZEN
-    parameters: list[str] = Field(min_length=1)
-    shared: list[str] = Field(default_factory=list)
-    lower: list[Finite] = Field(min_length=1)
-    upper: list[Finite] = Field(min_length=1)
-    objective: Literal["ISE", "ITSE", "IAE", "ITAE"] = "IAE"
-    signals: list[str] | None = None
-    window: tuple[float, float] | None = None
-    scenarios: list[TuneScenario] = Field(default_factory=list)
-    combine: Literal["sum", "max"] = "sum"
-    dt: Positive | None = None
-    penalty: Positive | None = None
-    max_hf_gain: Positive | None = None
-
-
-def hf_gain(ctrl: Any) -> float | None:
-    """Largest high-frequency gain ``|C(j∞)|`` (pu/pu) over the areas of a linear controller.
-
-    PID: ``|Kp + Kd n|``; PI: ``|Kp|``; I: 0; CDM: ``|b_m / a_m|`` when deg Bc = deg Ac = m
-    (else 0). ``None`` for the fuzzy controller (no single gain). This is the gain from
-    measurement noise on the ACE to the control signal, and it bounds how hard the loop can
-    drive the rate-limited (GRC) units.
-    """
-    if isinstance(ctrl, CDMController) and ctrl.ac is not None:
-        out = 0.0
-        for ac, bc in zip(ctrl.ac, ctrl.bc or [], strict=True):
-            if len(bc) == len(ac):
-                out = max(out, abs(bc[0] / ac[0]))
-        return out
-    if isinstance(ctrl, PIDController):
-        vals = ctrl.per_area_values(_n_of(ctrl))
-        return max(abs(kp + kd * ctrl.n) for kp, kd in zip(vals["kp"], vals["kd"], strict=True))
-    if isinstance(ctrl, PIController):
-        vals = ctrl.per_area_values(_n_of(ctrl))
-        return max(abs(v) for v in vals["kp"])
-    if isinstance(ctrl, IController):
-        return 0.0
-    return None
-
-
-def _n_of(ctrl: Any) -> int:
-    for name in getattr(ctrl, "per_area", ()):
-        v = getattr(ctrl, name)
-        if isinstance(v, list):
-            return len(v)
-    return 1
 
 
 def failure_penalty(
@@ -231,14 +101,6 @@ def failure_penalty(
     return float(2.0 * per * w)
 
 
-@dataclass(frozen=True)
-class _Var:
-    name: str  # expanded variable name, e.g. kp1, gamma3, tau
-    field: str  # controller field
-    area: int | None  # area index from 0 for per-area variables
-    comp: int | None  # component of a vector field (gamma)
-
-
 class TuningProblem:
     """A controller tuning problem over a case: vector ↔ controller, bounds, batched J.
 
@@ -248,7 +110,8 @@ class TuningProblem:
     Attributes
     ----------
     names : tuple of str
-        Expanded variable names (``kp1, kp2, …``; ``gamma1 … gamma5, tau, kb01, kb02``).
+        Expanded variable names (``kp1, kp2, …``; ``gamma1 … gamma5, tau, kb0[1], kb0[2]``;
+        see :mod:`lfckit.tuning.spec`).
     lower, upper : ndarray, shape (dim,)
         Bounds.
     dim : int
@@ -265,68 +128,20 @@ class TuningProblem:
     graded : bool
         Whether a failed candidate's cost is graded by its violation (module docstring).
     nominal_system : System
-        The case's system (no scenario changes); CDM controllers are designed on it.
+        The case's system (no scenario changes); a candidate's system parameters are set on
+        it, and controllers designed from the plant (CDM) are designed on the result.
     """
 
     def __init__(self, case: Case, spec: TuneSpec, *, xmax: float = DEFAULT_XMAX) -> None:
         self.case = case
         self.spec = spec
         self.xmax = float(xmax)
-        #: members simulated a second time to keep results independent of the batch
         ctrl = case.controller
-        ctype = type(ctrl)
-        if ctype not in _PER_AREA:
-            raise ConfigError(
-                f"controller type {getattr(ctrl, 'type', ctype.__name__)!r} has no tunable "
-                f"parameters; use one of i, pi, pid, cdm, fuzzy-pi-pd",
-                field="controller.type",
-                source=case.source,
-            )
         self.nominal_system = case.system
         n = case.system.n_areas
         self.n_areas = n
-        per_area, shared_only = _PER_AREA[ctype], _SHARED_ONLY[ctype]
-        valid = per_area + shared_only
-        if isinstance(ctrl, CDMController) and ctrl.ac is not None:
-            raise ConfigError(
-                "a cdm controller is tuned through 'tau', 'gamma' and 'kb0'; give those in "
-                "[controller] (as a start or reference), not 'ac'/'bc'",
-                field="controller",
-                source=case.source,
-            )
-        seen: set[str] = set()
-        for k, p in enumerate(spec.parameters):
-            if p not in valid:
-                raise ConfigError(
-                    f"unknown parameter {p!r} for a {ctrl.type!r} controller; valid: "
-                    f"{', '.join(valid)}",
-                    field=f"tune.parameters[{k + 1}]",
-                    source=case.source,
-                )
-            if p in seen:
-                raise ConfigError(
-                    f"parameter {p!r} is listed twice",
-                    field=f"tune.parameters[{k + 1}]",
-                    source=case.source,
-                )
-            seen.add(p)
-        for k, p in enumerate(spec.shared):
-            if p not in seen:
-                raise ConfigError(
-                    f"{p!r} is not one of the tuned parameters {spec.parameters}",
-                    field=f"tune.shared[{k + 1}]",
-                    source=case.source,
-                )
-        n_gamma = len(ctrl.gamma) if isinstance(ctrl, CDMController) and ctrl.gamma else 5
-        groups: list[list[_Var]] = []
-        for p in spec.parameters:
-            if p == "gamma":
-                groups.append([_Var(f"gamma{j + 1}", p, None, j) for j in range(n_gamma)])
-            elif p in shared_only or p in spec.shared:
-                groups.append([_Var(p, p, None, None)])
-            else:
-                groups.append([_Var(f"{p}{i + 1}", p, i, None) for i in range(n)])
-        self._vars: tuple[_Var, ...] = tuple(v for g in groups for v in g)
+        groups = expand_variables(case, spec)
+        self._vars: tuple[Variable, ...] = tuple(v for g in groups for v in g)
         self.names: tuple[str, ...] = tuple(v.name for v in self._vars)
         self.dim = len(self._vars)
         self.lower = self._bounds(spec.lower, "lower", groups)
@@ -340,20 +155,23 @@ class TuningProblem:
                 field="tune.lower",
                 source=case.source,
             )
-        if isinstance(ctrl, CDMController):
-            for i, v in enumerate(self._vars):
-                if self.lower[i] <= 0:
-                    raise ConfigError(
-                        f"{v.name} must stay > 0 for the CDM design (tau, gamma, kb0 > 0); "
-                        f"got lower = {self.lower[i]:g}",
-                        field="tune.lower",
-                        source=case.source,
-                    )
+        positive = getattr(ctrl, "positive", ())
+        for i, v in enumerate(self._vars):
+            a = v.address
+            if a.owner == "controller" and a.name in positive and self.lower[i] <= 0:
+                raise ConfigError(
+                    f"{v.name} must stay > 0 (a {ctrl.type} controller needs "
+                    f"{', '.join(positive)} > 0); got lower = {self.lower[i]:g}",
+                    field="tune.lower",
+                    source=case.source,
+                )
         self._base = ctrl.model_dump()
+        self._ctrl_vars = [i for i, v in enumerate(self._vars) if v.address.owner == "controller"]
+        self._sys_vars = [i for i, v in enumerate(self._vars) if v.address.owner == "system"]
         self.max_hf_gain = spec.max_hf_gain
-        if spec.max_hf_gain is not None and isinstance(ctrl, FuzzyPIPDController):
+        if spec.max_hf_gain is not None and not ctrl.linear:
             raise ConfigError(
-                "applies to linear controllers (i, pi, pid, cdm) only",
+                f"applies to linear controllers only, not to {ctrl.type!r}",
                 field="tune.max_hf_gain",
                 source=case.source,
             )
@@ -379,22 +197,18 @@ class TuningProblem:
         scens, names, weights = [], [], []
         for k, e in enumerate(entries):
             fld = f"tune.scenarios[{k + 1}]"
-            if e.area is not None and e.area > n:
-                raise ConfigError(
-                    f"refers to area {e.area}, but the system has {n} area(s)",
-                    field=f"{fld}.area",
-                    source=case.source,
-                )
+            if e.area is not None:
+                check_area(e.area, n, field=f"{fld}.area", source=case.source)
             for j, ld in enumerate(e.loads):
-                if ld.area > n:
-                    raise ConfigError(
-                        f"refers to area {ld.area}, but the system has {n} area(s)",
-                        field=f"{fld}.loads[{j + 1}].area",
-                        source=case.source,
-                    )
+                check_area(ld.area, n, field=f"{fld}.loads[{j + 1}].area", source=case.source)
             changes = list(base.changes)
-            changes += [ParameterChange(param=p, area=e.area, scale=v) for p, v in e.scale.items()]
-            changes += [ParameterChange(param=p, area=e.area, set=v) for p, v in e.set.items()]
+            try:
+                changes += [
+                    ParameterChange(param=p, area=e.area, scale=v) for p, v in e.scale.items()
+                ]
+                changes += [ParameterChange(param=p, area=e.area, set=v) for p, v in e.set.items()]
+            except ValidationError as exc:
+                raise pydantic_error(exc, prefix=fld, source=case.source) from None
             try:
                 sc = Scenario(
                     t_end=base.t_end, dt=dt, loads=[*base.loads, *e.loads], changes=changes
@@ -464,7 +278,7 @@ class TuningProblem:
             replace(self.case, tune={**(self.case.tune or {}), "dt": float(dt)}), xmax=self.xmax
         )
 
-    def _bounds(self, values: list[float], which: str, groups: list[list[_Var]]) -> np.ndarray:
+    def _bounds(self, values: list[float], which: str, groups: list[list[Variable]]) -> np.ndarray:
         if len(values) == len(groups):
             out = [float(v) for v, g in zip(values, groups, strict=True) for _ in g]
         elif len(values) == self.dim:
@@ -499,24 +313,14 @@ class TuningProblem:
         return np.array([float(values[k]) for k in self.names])
 
     def x_case(self) -> np.ndarray | None:
-        """The vector of the case's own controller values (e.g. the paper's optimum), if set."""
-        data = self._base
+        """The vector of the case's own values (e.g. the paper's optimum), if every variable has
+        one (a variable over several areas or units needs one common value)."""
         out = []
         for v in self._vars:
-            val = data.get(v.field)
+            val = get_value(self.nominal_system, self.case.controller, v.address)
             if val is None:
                 return None
-            if v.comp is not None:
-                if len(val) <= v.comp:
-                    return None
-                val = val[v.comp]
-            elif v.area is not None and isinstance(val, list):
-                val = val[v.area]
-            elif isinstance(val, list):
-                if len(set(val)) != 1:
-                    return None
-                val = val[0]
-            out.append(float(val))
+            out.append(val)
         return np.array(out)
 
     def _check_x(self, x: Any) -> np.ndarray:
@@ -528,71 +332,71 @@ class TuningProblem:
         return arr
 
     def spec_of(self, x: Sequence[float]) -> Any:
-        """The controller spec with the vector's values, *before* any CDM design.
+        """The controller spec with the vector's values, *before* any design.
 
         For CDM this is ``CDMController(tau, gamma, kb0, design=…)``: readable, and designed
-        on the nominal system by :meth:`controller`. Raises ``ValueError`` (pydantic) on
-        values the spec rejects.
+        on the candidate's nominal system by :meth:`controller`. Raises ``ValueError``
+        (pydantic) on values the spec rejects.
         """
         x = self._check_x(x)
+        if not self._ctrl_vars:
+            return self.case.controller
         data = {k: v for k, v in self._base.items() if v is not None}
-        n = self.n_areas
-        for v, val in zip(self._vars, x, strict=True):
-            cur = data.get(v.field)
-            if v.comp is not None:
-                lst = list(cur) if isinstance(cur, list) else [0.0] * (v.comp + 1)
-                while len(lst) <= v.comp:
-                    lst.append(0.0)
-                lst[v.comp] = float(val)
-                data[v.field] = lst
-            elif v.area is not None:
-                lst = list(cur) if isinstance(cur, list) else [cur if cur is not None else 0.0] * n
-                lst[v.area] = float(val)
-                data[v.field] = lst
-            else:
-                data[v.field] = float(val)
-        return type(self.case.controller).model_validate(data)
+        ctrl = self.case.controller
+        for i in self._ctrl_vars:
+            a = self._vars[i].address
+            length = None if a.name in ctrl.vectors else self.n_areas
+            set_controller_data(data, a, float(x[i]), length)
+        return type(ctrl).model_validate(data)
 
-    def controller(self, x: Sequence[float]) -> Any:
+    def system_of(self, x: Sequence[float]) -> System:
+        """The nominal system with the vector's system parameters set (the case's system when
+        no system parameter is tuned).
+
+        Raises
+        ------
+        ConfigError
+            A value the system rejects.
+        """
+        x = self._check_x(x)
+        system = self.nominal_system
+        for i in self._sys_vars:
+            system = set_system(system, self._vars[i].address, set=float(x[i]))
+        return system
+
+    def controller(self, x: Sequence[float], system: System | None = None) -> Any:
         """The controller of a vector, ready for the simulator.
 
-        CDM (τ, γ, K_B0) is designed on the **nominal** system (the case's system, without
-        scenario changes) and returned as an explicit ``CDMController(ac, bc)``, so every
-        scenario simulates the same controller.
+        A controller designed from the plant (CDM from τ, γ, K_B0) is designed on the
+        candidate's **nominal** system (:meth:`system_of`, without scenario changes, or
+        ``system`` when given) by its :meth:`~lfckit.control.Controller.for_simulation`, so
+        every scenario simulates the same controller.
 
         Raises
         ------
         DesignError
-            The CDM design is impossible for these values.
+            The design is impossible for these values.
         ValueError
-            A value the controller spec rejects.
+            A value the controller spec or the system rejects.
         """
         spec = self.spec_of(x)
-        if isinstance(spec, CDMController):
-            return design_cdm_controller(self.nominal_system, spec)
-        return spec
+        return spec.for_simulation(self.system_of(x) if system is None else system)
 
-    def _try_controller(self, x: np.ndarray) -> tuple[Any | None, float]:
-        """The controller of ``x``, or None and the violation v of the module docstring."""
+    def _try_candidate(self, x: np.ndarray) -> tuple[System | None, Any | None, float]:
+        """The system and controller of ``x``, or None and the violation v of the module
+        docstring."""
         try:
-            ctrl = self.controller(x)
+            system = self.system_of(x)
+            ctrl = self.controller(x, system)
+            ctrl.check_realisable()
         except (DesignError, ValueError, np.linalg.LinAlgError, ZeroDivisionError):
-            return None, V_DESIGN
-        if isinstance(ctrl, CDMController):
-            # the realisation must exist (finite, proper, a non-zero leading Ac coefficient)
-            for ac, bc in zip(ctrl.ac, ctrl.bc, strict=True):  # type: ignore[arg-type]
-                a = np.asarray(ac, float)
-                if a.size == 0 or a[0] == 0.0 or len(bc) > a.size:
-                    return None, V_DESIGN
-                with np.errstate(all="ignore"):
-                    if not np.all(np.isfinite(np.asarray(bc, float) / a[0])):
-                        return None, V_DESIGN
+            return None, None, V_DESIGN
         if self.max_hf_gain is not None:
-            g = hf_gain(ctrl) or 0.0
+            g = ctrl.hf_gain(system) or 0.0
             if not g <= self.max_hf_gain:
                 v = 1.0 + math.log10(g / self.max_hf_gain) if math.isfinite(g) else V_DESIGN
-                return None, min(v, V_DESIGN - 1.0)
-        return ctrl, 0.0
+                return None, None, min(v, V_DESIGN - 1.0)
+        return system, ctrl, 0.0
 
     # ------------------------------------------------------------------ objective
     def scenario_costs(self, X: Any) -> np.ndarray:
@@ -621,9 +425,9 @@ class TuningProblem:
         viol = np.zeros(P)
         members: list[Member] = []
         rows: list[int] = []
-        system, base_dir = self.nominal_system, self.case.base_dir
+        base_dir = self.case.base_dir
         for p in range(P):
-            ctrl, v = self._try_controller(X[p])
+            system, ctrl, v = self._try_candidate(X[p])
             if ctrl is None:
                 viol[p] = v
                 continue
@@ -694,6 +498,7 @@ class TuningProblem:
         """The case with the tuned controller and without its ``[tune]`` table."""
         return replace(
             self.case,
+            system=self.system_of(x),
             controller=self.controller(x),
             tune=None,
             name=f"{self.case.name}-tuned" if self.case.name else "tuned",
@@ -702,8 +507,9 @@ class TuningProblem:
     def case_dict(self, x: Sequence[float]) -> dict[str, Any]:
         """A ready case file (as a dict for TOML) with the tuned controller, no ``[tune]``.
 
-        The case's own tables are kept as written (e.g. ``preset = …``); relative series
-        files are made absolute so the file works from another folder.
+        The case's own tables are kept as written (e.g. ``preset = …``), except ``[system]``
+        when system parameters were tuned (then written out in full); relative series and
+        plugin files are made absolute so the file works from another folder.
         """
         ctrl = self.controller(x)
         cdict = ctrl.model_dump(mode="json", exclude_none=True)
@@ -719,6 +525,8 @@ class TuningProblem:
             if self.case.name:
                 data["name"] = self.case.name
         data.pop("tune", None)
+        if self._sys_vars:
+            data["system"] = self.system_of(x).model_dump(mode="json", exclude_none=True)
         data["name"] = f"{data.get('name') or 'case'}-tuned"
         data["controller"] = cdict
         base = self.case.base_dir
@@ -726,6 +534,11 @@ class TuningProblem:
             f = ld.get("file") if isinstance(ld, dict) else None
             if f and base is not None and not Path(f).is_absolute():
                 ld["file"] = str((Path(base) / f).resolve())
+        plugins = data.get("plugins")
+        if isinstance(plugins, list) and base is not None:
+            data["plugins"] = [
+                f if Path(f).is_absolute() else str((Path(base) / f).resolve()) for f in plugins
+            ]
         return data
 
     def describe(self) -> dict[str, Any]:

@@ -1,7 +1,7 @@
 """Tune a controller: a :class:`~lfckit.tuning.problem.TuningProblem` × an optimizer → result.
 
 :func:`tune` runs one optimizer on one problem and returns a typed :class:`TuneResult`;
-:func:`tune_run` is the picklable ``run_fn`` of :func:`lfckit.studies.study.run_study` for LFC
+:func:`tune_run` is the picklable ``run_fn`` of :func:`lfckit.studies.run_study` for LFC
 tuning studies (the paper's Table 3: optimizers × runs of Case 1).
 """
 
@@ -26,7 +26,7 @@ from lfckit.tuning.problem import TuneSpec, TuningProblem
 if TYPE_CHECKING:  # pragma: no cover
     import pandas as pd
 
-    from lfckit.studies.study import RunTask
+    from lfckit.studies import RunTask
 
 __all__ = ["TuneResult", "tune", "tune_run"]
 
@@ -42,7 +42,7 @@ class TuneResult:
     Attributes
     ----------
     x : Mapping of str to float
-        Best parameters by name (``gamma1 … gamma5, tau, kb01, kb02`` for CDM-OPT).
+        Best parameters by name (``gamma1 … gamma5, tau, kb0[1], kb0[2]`` for CDM-OPT).
     fun : float
         Best J (the combined objective of the problem).
     scenario_J : Mapping of str to float
@@ -144,7 +144,7 @@ class TuneResult:
         }
 
     def run_output(self) -> dict[str, Any]:
-        """What a study's ``run_fn`` returns (see :func:`lfckit.studies.study.run_study`)."""
+        """What a study's ``run_fn`` returns (see :func:`lfckit.studies.run_study`)."""
         return {
             "fun": self.fun,
             "x": self.x_vector.tolist(),
@@ -323,7 +323,8 @@ def tune(
 
 def _apply_overrides(case: Case, overrides: Mapping[str, Any]) -> Case:
     """Grid overrides of a study: ``[tune]`` keys replace the tune table's, others are
-    per-area parameters (``Tg1``, ``kd2`` …, see :func:`lfckit.config.sweep.apply_parameters`)."""
+    parameter addresses (``Tg1``, ``kd2``, ``kb0[1]`` …, see
+    :func:`lfckit.config.sweep.apply_parameters`)."""
     if not overrides:
         return case
     from dataclasses import replace
@@ -340,12 +341,12 @@ def _apply_overrides(case: Case, overrides: Mapping[str, Any]) -> Case:
 
 
 def tune_run(task: RunTask) -> dict[str, Any]:
-    """One run of a tuning study (``run_fn`` of :func:`lfckit.studies.study.run_study`).
+    """One run of a tuning study (``run_fn`` of :func:`lfckit.studies.run_study`).
 
     Loads ``task.case``, applies the grid point's overrides (keys of ``[tune]`` such as
-    ``dt`` or ``combine`` replace the tune table's; others such as ``Tg1`` are per-area
-    parameters), and tunes with ``task.optimizer``, ``task.pop``, ``task.iters``,
-    ``task.options`` and ``rng = task.seed_sequence()``.
+    ``dt`` or ``combine`` replace the tune table's; others such as ``Tg1`` are parameter
+    addresses, :mod:`lfckit.config.address`), and tunes with ``task.optimizer``,
+    ``task.pop``, ``task.iters``, ``task.options`` and ``rng = task.seed_sequence()``.
 
     Returns
     -------

@@ -1,20 +1,32 @@
-"""CDM controllers in the simulator: design on the nominal system, realise as state spaces."""
+"""Design a CDM controller from (τ, γ, K_B0) on a system: Ac, Bc per area.
+
+:meth:`lfckit.control.CDMController.for_simulation` calls :func:`design_cdm_controller` so
+that a case may give the CDM controller by its design parameters; tuning designs ~10⁵ of them
+on one nominal system, hence the fast path :func:`paper_rows_design` and the plant cache.
+"""
 
 from __future__ import annotations
 
 import functools
-from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from lfckit.cdm.design import PAPER_CDM_OPT_ROWS, cdm_design, square_structures
-from lfckit.cdm.indices import target_polynomial
-from lfckit.cdm.plant import PlantPolynomials, area_plant
-from lfckit.control.spec import CDMController
+from lfckit.cdm import (
+    PAPER_CDM_OPT_ROWS,
+    PlantPolynomials,
+    area_plant,
+    cdm_design,
+    square_structures,
+    target_polynomial,
+)
 from lfckit.errors import DesignError
-from lfckit.system.spec import System
 
-__all__ = ["cdm_blocks", "design_cdm_controller", "paper_rows_design", "resolve_controller"]
+if TYPE_CHECKING:
+    from lfckit.control.cdm import CDMController
+    from lfckit.system.spec import System
+
+__all__ = ["EXACT_RTOL", "design_cdm_controller", "paper_rows_design"]
 
 
 def paper_rows_design(
@@ -128,7 +140,7 @@ def design_cdm_controller(system: System, ctrl: CDMController) -> CDMController:
             raise DesignError(f"area {i + 1}: the design gave non-finite coefficients")
         acs.append(ac)
         bcs.append(bc)
-    return CDMController(ac=acs, bc=bcs, u_min=ctrl.u_min, u_max=ctrl.u_max)
+    return type(ctrl)(ac=acs, bc=bcs, u_min=ctrl.u_min, u_max=ctrl.u_max)
 
 
 @functools.lru_cache(maxsize=256)
@@ -174,59 +186,3 @@ def _plant(system: System, area: int) -> PlantPolynomials:
     if pp is None:
         pp = hit[1][area] = area_plant(system, area)
     return pp
-
-
-def _lead_trim(p: np.ndarray) -> np.ndarray:
-    nz = np.flatnonzero(p)
-    return p[nz[0] :] if nz.size else p[:0]
-
-
-def resolve_controller(system: System, ctrl: object) -> object:
-    """Controllers that are designed from the system get designed here (nominal system)."""
-    if isinstance(ctrl, CDMController) and ctrl.ac is None:
-        return design_cdm_controller(system, ctrl)
-    return ctrl
-
-
-def cdm_blocks(
-    systems: Sequence[System], controllers: Sequence[CDMController]
-) -> list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
-    """Per area, the stacked (A, B, C, D) of ``ΔPc = −Bc/Ac · ACE`` over the members.
-
-    The controllable canonical form of :func:`lfckit.control.cdm_state_space`, vectorised over
-    the members (a test checks that they agree). Unlike that function it does not reject Ac
-    and Bc with a common root: the realisation is then not minimal, and an unstable cancelled
-    mode shows as a diverging simulation.
-    """
-    na = systems[0].n_areas
-    out = []
-    for i in range(na):
-        a_raw = [_lead_trim(np.asarray(c.ac[i], float)) for c in controllers]
-        deg = a_raw[0].size - 1
-        if any(a.size - 1 != deg for a in a_raw) or deg < 0:
-            raise DesignError(f"area {i + 1}: every member needs Ac of the same degree")
-        A_ = np.stack(a_raw)
-        bcs = []
-        for c in controllers:
-            b = _lead_trim(np.asarray(c.bc[i], float))
-            if b.size > deg + 1:
-                raise DesignError(
-                    f"area {i + 1}: deg Bc = {b.size - 1} > deg Ac = {deg}; "
-                    "the controller would not be proper"
-                )
-            bcs.append(np.concatenate([np.zeros(deg + 1 - b.size), b]))
-        B_ = np.stack(bcs)
-        lead = A_[:, :1]
-        at, bt = A_ / lead, B_ / lead
-        m = len(controllers)
-        a = np.zeros((m, deg, deg))
-        if deg:
-            a[:, 0, :] = -at[:, 1:] + 0.0
-            a[:, np.arange(1, deg), np.arange(0, deg - 1)] = 1.0
-        b = np.zeros((m, deg))
-        if deg:
-            b[:, 0] = 1.0
-        c = -(bt[:, 1:] - bt[:, :1] * at[:, 1:])
-        d = -bt[:, 0]
-        out.append((a, b, c, d))
-    return out

@@ -1,4 +1,4 @@
-"""The simulator's fast CDM paths equal the CDM toolkit's reference functions."""
+"""The CDM controller's fast paths (design, batched realisation) equal the CDM toolkit's."""
 
 from __future__ import annotations
 
@@ -8,7 +8,8 @@ import pytest
 import lfckit
 from lfckit.cdm import area_plant_polynomials, paper_cdm_opt_design
 from lfckit.control import CDMController, cdm_state_space
-from lfckit.sim._cdm_bridge import cdm_blocks, paper_rows_design
+from lfckit.control.cdm import cdm_blocks
+from lfckit.control.cdm_design import paper_rows_design
 
 
 @pytest.mark.parametrize("seed", range(5))
@@ -37,7 +38,7 @@ def test_cdm_blocks_equal_cdm_state_space():
         ),
     ]
     sysm = lfckit.paper_two_area()
-    blocks = cdm_blocks([sysm, sysm], ctrls)
+    blocks = cdm_blocks(ctrls, sysm.n_areas)
     for i in range(2):
         for k, c in enumerate(ctrls):
             A, B, C, D = cdm_state_space(c.ac[i], c.bc[i])
@@ -51,9 +52,9 @@ def test_cdm_blocks_equal_cdm_state_space():
 def test_exact_design_places_every_coefficient_of_the_target():
     from lfckit import simulate
     from lfckit.cdm import area_plant, target_polynomial
-    from lfckit.control.spec import CDMController
+    from lfckit.control import CDMController
+    from lfckit.control.cdm_design import design_cdm_controller
     from lfckit.sim import LoadStep, Scenario
-    from lfckit.sim._cdm_bridge import design_cdm_controller
     from lfckit.system.presets import paper_two_area
 
     s = paper_two_area(grc=None)
@@ -81,9 +82,9 @@ def test_exact_design_places_every_coefficient_of_the_target():
     ],
 )
 def test_design_errors_on_the_paper_plant(design, gamma, match):
-    from lfckit.control.spec import CDMController
+    from lfckit.control import CDMController
+    from lfckit.control.cdm_design import design_cdm_controller
     from lfckit.errors import DesignError
-    from lfckit.sim._cdm_bridge import design_cdm_controller
     from lfckit.system.presets import paper_two_area
 
     with pytest.raises(DesignError, match=match):
@@ -93,9 +94,9 @@ def test_design_errors_on_the_paper_plant(design, gamma, match):
 
 
 def test_multi_unit_areas_get_a_clear_design_error():
-    from lfckit.control.spec import CDMController
+    from lfckit.control import CDMController
+    from lfckit.control.cdm_design import design_cdm_controller
     from lfckit.errors import DesignError
-    from lfckit.sim._cdm_bridge import design_cdm_controller
     from lfckit.system.presets import thermal_hydro_gas_two_area
 
     s = thermal_hydro_gas_two_area()

@@ -1,0 +1,85 @@
+"""PID control with a first-order derivative filter."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Annotated, ClassVar, Literal
+
+import numpy as np
+from pydantic import Field
+
+from lfckit.control.base import Controller, Gains, StateSpace
+from lfckit.control.registry import register_controller
+
+if TYPE_CHECKING:
+    from lfckit.sim.assemble import Expr, _Builder
+    from lfckit.system.spec import System
+
+__all__ = ["PIDController"]
+
+
+class PIDController(Controller):
+    r"""PID control with a first-order derivative filter.
+
+    ``ΔPc(s) = −(Kp + Ki/s + Kd n s/(s + n)) ACE(s)``
+
+    Parameters
+    ----------
+    kp, ki, kd : float or list of float
+        Gains per area (pu/pu, pu/(pu·s), pu·s/pu).
+    n : float, rad/s
+        Derivative filter coefficient (pole at −n); default 100 as in Simulink's PID block.
+
+    Notes
+    -----
+    Two states per area, the integral ``x_i`` of the ACE and the filter state ``x_f``:
+
+    .. math::
+        \dot x_i = ACE,\quad \dot x_f = n (ACE - x_f),\quad
+        \Delta P_c = -K_i x_i + K_d n x_f - (K_p + K_d n) ACE,
+
+    since ``K_d n s/(s + n) ACE = K_d n (ACE − x_f)``: ``A = [[0, 0], [0, −n]]``,
+    ``B = [1, n]``, ``C = [−Ki, Kd n]``, ``D = −(Kp + Kd n)``.
+    """
+
+    type: Literal["pid"] = "pid"
+    kp: Gains
+    ki: Gains
+    kd: Gains
+    n: Annotated[float, Field(gt=0, allow_inf_nan=False)] = 100.0
+    per_area: ClassVar[tuple[str, ...]] = ("kp", "ki", "kd")
+    shared: ClassVar[tuple[str, ...]] = ("n",)
+
+    def state_space(self, system: System | None, area: int) -> StateSpace:
+        v = self.area_values(system, area)
+        n = self.n
+        a = np.array([[0.0, 0.0], [0.0, -n]])
+        return a, np.array([1.0, n]), np.array([-v["ki"], v["kd"] * n]), -(v["kp"] + v["kd"] * n)
+
+    @classmethod
+    def build(
+        cls,
+        bld: _Builder,
+        members: Sequence[Controller],
+        systems: Sequence[System],
+        ace: list[Expr],
+    ) -> list[Expr]:
+        na = len(ace)
+        vals = [c.per_area_values(na) for c in members]
+        n = np.asarray([c.n for c in members], dtype=float)  # type: ignore[attr-defined]
+        out = []
+        for i in range(na):
+            ki = np.asarray([v["ki"][i] for v in vals], dtype=float)
+            kp = np.asarray([v["kp"][i] for v in vals], dtype=float)
+            kd = np.asarray([v["kd"][i] for v in vals], dtype=float)
+            idx, xi = bld.state(f"ctrl{i + 1}.int")
+            bld.deriv[idx] = ace[i]
+            u = -(ace[i] * kp + xi * ki)
+            fidx, xf = bld.state(f"ctrl{i + 1}.filt")
+            bld.deriv[fidx] = (ace[i] - xf) * n
+            # Kd n s/(s+n) ACE = Kd n (ACE − xf),  xf' = n (ACE − xf)
+            out.append(u - (ace[i] - xf) * (kd * n))
+        return out
+
+
+register_controller(PIDController)
