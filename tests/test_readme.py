@@ -56,7 +56,7 @@ def test_readme_python_blocks_run_and_print_as_shown(tmp_path, monkeypatch):
         buf = io.StringIO()
         with contextlib.redirect_stdout(buf):
             try:
-                exec(compile(code, f"README.md:{line}", "exec"), ns)
+                exec(compile(code, f"README.md:{line}", "exec", dont_inherit=True), ns)
             except Exception as exc:  # pragma: no cover - the failure message is the point
                 pytest.fail(f"README.md python block at line {line} raised {exc!r}")
         nxt = BLOCKS[k + 1] if k + 1 < len(BLOCKS) else None
