@@ -78,3 +78,23 @@ def test_readme_case_blocks_load():
             case_from_dict(tomllib.loads(code), source=f"README.md:{line}")
             n += 1
     assert n >= 1
+
+
+def test_readme_limits_table_matches_lfckit_config_limits():
+    """The README's Limits table states the values of lfckit.config.limits."""
+    from lfckit.config import limits
+
+    text = README.read_text(encoding="utf-8")
+    sec = text[text.index("### Limits") :]
+    rows = re.findall(r"^\| `(MAX_[A-Z_]+)`[^|]*\| ([^|]+) \|$", sec, flags=re.M)
+    assert len(rows) >= 12
+    mib = {"MiB": 2**20}
+    for name, shown in rows:
+        value = getattr(limits, name)
+        first = shown.split("(")[0].strip()
+        num, _, unit = first.partition(" ")
+        if unit in mib:
+            got = float(num) * mib[unit]
+        else:
+            got = float(num.replace(",", ""))
+        assert got == value, f"README says {name} = {shown}, lfckit.config.limits has {value}"

@@ -91,7 +91,7 @@ def simulate_batch(
 ) -> list[SimulationResult]:
     """Simulate many cases; members of equal structure run as one compiled batch.
 
-    The windows and settling band are taken from the first case unless given.
+    The windows, settling band and ``decimate`` are taken from the first case unless given.
     """
     if not cases:
         return []
@@ -99,6 +99,8 @@ def simulate_batch(
     if windows is None:
         windows = c0.windows
     band = settling_band if settling_band is not None else c0.metrics.settling_band
+    if decimate is None:
+        decimate = c0.metrics.decimate
     members = [Member(c.system, c.controller, c.scenario, c.base_dir, c.name) for c in cases]
     return simulate_members(
         members, windows=windows, settling_band=band, store=store, decimate=decimate

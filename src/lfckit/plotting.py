@@ -4,9 +4,10 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from lfckit.sim.result import SimulationResult
+if TYPE_CHECKING:
+    from lfckit.sim.result import SimulationResult
 
 __all__ = ["plot_responses", "save_figure"]
 

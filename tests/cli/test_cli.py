@@ -86,7 +86,7 @@ def test_plot_and_csv(tmp_path, capsys):
     assert code == 0, err
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     head = csv.read_text(encoding="utf-8").splitlines()[0]
-    assert head.startswith("t,df1")
+    assert head.startswith("t [s],df1 [Hz],dptie1 [pu]")
 
 
 def test_sweep_rows_as_batch(tmp_path, capsys):
@@ -165,3 +165,189 @@ def test_console_script_no_traceback(tmp_path):
     )
     assert r.returncode == 2
     assert "Traceback" not in r.stderr and "Tg" in r.stderr
+
+
+# --- the CLI as documented (issue 15) ---
+
+WINDOWS = (
+    GOOD
+    + """
+[metrics]
+window = [0.0, 10.0]
+windows = [[0.0, 5.0], [2.0, 8.0]]
+"""
+)
+
+
+def test_examples_show_descriptions(capsys):
+    # before: only names and paths
+    from lfckit.examples import example_names
+
+    assert main(["examples"]) == 0
+    out = capsys.readouterr().out
+    for n in example_names():
+        assert n in out
+    assert "Heidary & Rastegar, Case 2: 1 % step in area 1, PID of Table B.1" in out
+    # an example without a description key: the first sentence of its leading comment
+    assert "A three-area ring with PI control and random loads in every area." in out
+    assert all(len(line) <= 100 for line in out.splitlines())
+    assert main(["examples", "--paths"]) == 0
+    from lfckit.examples import example_path
+
+    assert str(example_path("paper-case2-pid")) in capsys.readouterr().out
+
+
+def test_json_has_every_window_and_units(tmp_path, capsys):
+    # before: only the primary window reached --json, with no units
+    code, out, err = _run(tmp_path, WINDOWS, "--json", capsys=capsys)
+    assert code == 0, err
+    d = json.loads(out)
+    assert [w["window"] for w in d["windows"]] == [[0.0, 10.0], [0.0, 5.0], [2.0, 8.0]]
+    assert d["windows"][0]["J"] == d["J"]
+    # J over 0–5 s is below J over 0–10 s (the integrand is >= 0)
+    assert 0 < d["windows"][1]["J"]["ISE"] < d["windows"][0]["J"]["ISE"]
+    assert d["units"]["signals"]["df1"] == "Hz" and d["units"]["signals"]["dptie1"] == "pu"
+    assert d["units"]["t"] == "s" and d["units"]["J"]["IAE"] == "Hz·s"
+    assert d["units"]["indices"]["settling_time"] == "s"
+    # the text output prints the same windows, with units
+    code, text, _ = _run(tmp_path, WINDOWS, capsys=capsys)
+    assert "df1 [Hz]" in text and "[y²·s]" in text and "J over 0–5 s" in text
+    assert "J over 2–8 s" in text
+
+
+def test_csv_states_what_it_wrote_and_decimate(tmp_path, capsys):
+    # before: --csv wrote silently, every 10 ms, with no way to choose the sampling
+    csv = tmp_path / "r.csv"
+    code, out, err = _run(tmp_path, GOOD, "--csv", str(csv), "--decimate", "40", capsys=capsys)
+    assert code == 0, err
+    # dt = 0.005 s, every 40th step: one row per 0.2 s over 0..10 s
+    assert f"csv written to {csv}: 51 rows × 12 signals, every 40 step(s)" in out
+    assert "one row per 0.2 s" in out
+    import pandas as pd
+
+    df = pd.read_csv(csv, index_col=0)
+    assert df.index.name == "t [s]" and len(df) == 51
+    assert df.index[1] == pytest.approx(0.2)
+    with pytest.raises(SystemExit) as exc:  # argparse: usage line and exit 2
+        main(["simulate", "paper-case2-pid", "--decimate", "0"])
+    assert exc.value.code == 2
+    assert "--decimate: must be a positive integer, got '0'" in capsys.readouterr().err
+
+
+def test_decimate_from_the_case_file(tmp_path, capsys):
+    csv = tmp_path / "r.csv"
+    text = GOOD + "[metrics]\ndecimate = 100\n"
+    code, out, err = _run(tmp_path, text, "--csv", str(csv), capsys=capsys)
+    assert code == 0, err
+    assert "21 rows" in out  # 10 s / (100 × 0.005 s) + 1
+    # the command line wins over the case file
+    code, out, err = _run(tmp_path, text, "--csv", str(csv), "--decimate", "200", capsys=capsys)
+    assert "11 rows" in out
+    import lfckit
+
+    r = lfckit.simulate(lfckit.load_case(tmp_path / "case.toml"))
+    assert r.t[1] == pytest.approx(0.5)  # the library reads [metrics] decimate too
+
+
+@pytest.mark.parametrize(
+    ("value", "reason"),
+    [("0", "greater than or equal to 1"), ("true", "valid integer"), ('"5"', "valid integer"),
+     ("2.5", "valid integer")],
+)  # fmt: skip
+def test_decimate_validated(tmp_path, capsys, value, reason):
+    code, _, err = _run(tmp_path, GOOD + f"[metrics]\ndecimate = {value}\n", capsys=capsys)
+    assert code == 2
+    assert "metrics.decimate" in err and reason in err
+
+
+def test_to_pandas_stays_clean_and_plot_returns_a_figure():
+    import lfckit
+
+    r = lfckit.simulate("paper-case2-pid")
+    df = r.to_pandas()
+    assert df.index.name == "t" and list(df.columns[:2]) == ["df1", "dptie1"]
+    fig = r.plot()
+    try:
+        axes = fig.get_axes()
+        assert len(axes) == 3  # df1, df2, dptie1
+        line = axes[0].get_lines()[0]
+        assert line.get_ydata() == pytest.approx(df["df1"].to_numpy())
+    finally:
+        import matplotlib.pyplot as plt
+
+        plt.close(fig)
+
+
+def test_importing_lfckit_does_not_import_matplotlib():
+    code = "import sys, lfckit; lfckit.SimulationResult.plot; print('matplotlib' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
+
+
+def _literals(annotation) -> set[str]:
+    """Every string a field's type allows as a literal (through unions, Annotated, lists)."""
+    import typing
+
+    if typing.get_origin(annotation) is typing.Literal:
+        return {a for a in typing.get_args(annotation) if isinstance(a, str)}
+    out: set[str] = set()
+    for a in typing.get_args(annotation):
+        out |= _literals(a)
+    return out
+
+
+def _enumerated_values() -> dict[str, set[str]]:
+    """Key → allowed values, from the registries and the validated models themselves."""
+    import typing
+
+    from lfckit.config.case import MetricsSpec, _SystemSection
+    from lfckit.control.registry import controller_class, controller_tags
+    from lfckit.optim.registry import OPTIMIZERS
+    from lfckit.sim.scenario import LoadSpec
+    from lfckit.system.devices.registry import device_class, device_tags
+    from lfckit.system.presets import PRESETS
+    from lfckit.system.spec import GDB, GRC
+    from lfckit.system.units.registry import unit_class, unit_tags
+    from lfckit.tuning.spec import TuneSpec
+
+    loads = typing.get_args(typing.get_args(LoadSpec)[0])
+    models = {
+        **{f"controller {t}": controller_class(t) for t in controller_tags()},
+        **{f"unit {t}": unit_class(t) for t in unit_tags()},
+        **{f"device {t}": device_class(t) for t in device_tags()},
+        **{f"load {c.model_fields['type'].default}": c for c in loads},
+        "grc": GRC,
+        "gdb": GDB,
+        "system": _SystemSection,
+        "metrics": MetricsSpec,
+        "tune": TuneSpec,
+    }
+    out = {
+        "controller type": set(controller_tags()),
+        "unit type": set(unit_tags()),
+        "device type": set(device_tags()),
+        "load type": {c.model_fields["type"].default for c in loads},
+        "preset": set(PRESETS),
+        "optimizer": set(OPTIMIZERS),
+    }
+    for owner, model in models.items():
+        for name, f in model.model_fields.items():
+            vals = _literals(f.annotation)
+            if name != "type" and vals:
+                out[f"{owner}.{name}"] = vals
+    return out
+
+
+def test_readme_case_files_lists_every_enumerated_value():
+    # before: grc.on, gdb.model, objective, combine … were not listed
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[2] / "README.md").read_text(encoding="utf-8")
+    start = text.index("### Case files")
+    section = text[start : text.index("\n## ", start)]
+    values = _enumerated_values()
+    assert {"grc.on", "gdb.model", "tune.objective", "tune.combine"} <= set(values)
+    assert values["grc.on"] == {"turbine", "governor"}
+    missing = {k: sorted(v for v in vs if f"`{v}`" not in section) for k, vs in values.items()}
+    missing = {k: v for k, v in missing.items() if v}
+    assert not missing, f"README 'Case files' does not list: {missing}"

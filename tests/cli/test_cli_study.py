@@ -204,3 +204,108 @@ def test_study_on_an_external_dask_scheduler_equals_serial(tmp_path, capsys):
     assert (out / "COMPLETE").exists()
     pids = {_json.loads(p.read_text())["worker"]["pid"] for p in (out / "runs").glob("*/*.json")}
     assert os.getpid() not in pids and len(pids) >= 1
+
+
+# ---------------------------------------------------------------- issue 15: strict, usable
+
+
+@pytest.mark.parametrize(
+    ("entry", "words"),
+    [
+        ("bogus = 1", "'bogus' names no parameter"),
+        ("kp9 = 1.0", "'kp9' names no parameter"),  # an I controller has no kp
+        ("ki9 = 1.0", "refers to area 9"),
+        ("Tg1 = -0.1", "must be greater than 0"),
+        ("dt = 1e-7", "MAX_STEPS"),
+    ],
+)
+def test_bad_grid_entries_refused_by_the_dry_run(tmp_path, capsys, entry, words):
+    # before: the dry run said "ok" and every run of the point failed
+    study = _write(tmp_path)
+    study.write_text(
+        STUDY.format(case="case.toml") + f"[[study.grid]]\nki1 = 0.5\n[[study.grid]]\n{entry}\n",
+        encoding="utf-8",
+    )
+    assert main(["study", str(study), "--dry-run"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1
+    assert f"{study}: study.grid[2]:" in err and words in err
+
+
+@pytest.mark.parametrize(
+    "flags",
+    [["--workers", "0"], ["--workers", "-2"], ["--dask-local", "0"], ["--scheduler", ""]],
+)
+def test_bad_executor_flags_refused_before_anything(tmp_path, capsys, flags):
+    study = _write(tmp_path)
+    for more in (["--dry-run"], ["--out", str(tmp_path / "x")]):
+        assert main(["study", str(study), *more, *flags]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith(f"lfckit: error: {flags[0]}:"), err
+    assert not (tmp_path / "x").exists()
+
+
+def test_builtin_case_name_and_default_name(tmp_path, capsys):
+    study = tmp_path / "my-study.toml"
+    body = STUDY.format(case="paper-tune-pid").replace('name = "t"\n', "")
+    study.write_text(body.replace("runs = 3", "runs = 1"), encoding="utf-8")
+    assert main(["study", str(study), "--dry-run"]) == 0
+    assert capsys.readouterr().out.startswith("study my-study:")
+
+
+def test_small_study_example_works_from_any_folder(tmp_path, capsys, monkeypatch):
+    # before: its case was "../src/lfckit/examples/…", found only inside a checkout
+    example = Path(__file__).resolve().parents[2] / "examples" / "small-study.toml"
+    copy = tmp_path / "elsewhere" / "small-study.toml"
+    copy.parent.mkdir()
+    copy.write_text(example.read_text(encoding="utf-8"), encoding="utf-8")
+    monkeypatch.chdir(tmp_path)
+    assert main(["study", str(copy), "--dry-run"]) == 0
+    assert "study small:" in capsys.readouterr().out
+
+
+def test_study_folder_has_best_toml_and_named_x(tmp_path, capsys):
+    import json
+    import tomllib
+
+    import lfckit
+
+    study = _write(tmp_path)
+    study.write_text(
+        STUDY.format(case="case.toml").replace("runs = 3", "runs = 1"), encoding="utf-8"
+    )
+    out = tmp_path / "out"
+    assert main(["study", str(study), "--out", str(out), "--workers", "1"]) == 0
+    docs = [json.loads(p.read_text()) for p in sorted(out.glob("runs/*/*.json"))]
+    assert docs and all(d["names"] == ["ki1", "ki2"] for d in docs)
+    assert all(d["x_by_name"] == dict(zip(d["names"], d["x"], strict=True)) for d in docs)
+    best = min(docs, key=lambda d: d["fun"])
+    data = tomllib.loads((out / "best.toml").read_text())
+    assert data["controller"]["ki"] == best["x"] and "tune" not in data
+    case = lfckit.load_case(out / "best.toml")
+    assert list(case.controller.ki) == best["x"]
+
+
+def test_full_disk_leaves_the_study_resumable(tmp_path, capsys, monkeypatch):
+    import errno
+
+    from lfckit.studies import store
+
+    def full(path, obj, **kw):
+        if "runs" in Path(path).parts:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return real(path, obj, **kw)
+
+    real = store.atomic_write_json
+    study = _write(tmp_path)
+    out = tmp_path / "out"
+    with monkeypatch.context() as m:
+        m.setattr(store, "atomic_write_json", full)
+        assert main(["study", str(study), "--out", str(out), "--workers", "1"]) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    last = err.strip().splitlines()[-1]
+    assert last.startswith("lfckit: error:") and "No space left" in last and "--resume" in last
+    assert (out / "INCOMPLETE").is_file()
+    assert main(["study", str(study), "--out", str(out), "--workers", "1", "--resume"]) == 0
+    assert (out / "COMPLETE").is_file()

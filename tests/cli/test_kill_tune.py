@@ -68,7 +68,10 @@ def test_sigkill_tune_then_rerun(tmp_path):
     proc = subprocess.Popen(
         _tune(case, out, 60), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
     )
-    time.sleep(0.5 * t_ref)  # well inside the optimisation
+    deadline = time.monotonic() + 2 * t_ref + 60
+    while not (out / "state.pkl").exists() and time.monotonic() < deadline:
+        time.sleep(0.01)  # inside the optimisation: at least one iteration saved
+    time.sleep(0.1 * t_ref)
     assert proc.poll() is None, "the run ended before it could be killed"
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
@@ -76,11 +79,24 @@ def test_sigkill_tune_then_rerun(tmp_path):
     assert not (out / "result.json").exists()
     leftovers = [p.name for p in out.glob("*")] if out.exists() else []
     assert all(
-        n.startswith(".") or n in {"history.csv", "history.json", "best.toml", "convergence.png"}
+        n.startswith(".")
+        or n in {"history.csv", "history.json", "best.toml", "convergence.png", "state.pkl"}
         for n in leftovers
     ), leftovers
+    assert (out / "state.pkl").is_file()  # the last complete iteration, saved atomically
+    resumed = tmp_path / "resumed"
+    import shutil
+
+    shutil.copytree(out, resumed)
     subprocess.run(_tune(case, out, 60), check=True, capture_output=True, timeout=300)
+    # --resume continues the killed run from its last iteration: the same run exactly
+    subprocess.run(
+        [*_tune(case, resumed, 60), "--resume"], check=True, capture_output=True, timeout=300
+    )
+    c = json.loads((resumed / "result.json").read_text(encoding="utf-8"))
+    assert not (resumed / "state.pkl").exists()
     a = json.loads((ref / "result.json").read_text(encoding="utf-8"))
     b = json.loads((out / "result.json").read_text(encoding="utf-8"))
     assert a["J"] == b["J"] and a["x"] == b["x"]
+    assert a["J"] == c["J"] and a["x"] == c["x"] and a["nfev"] == c["nfev"]
     assert (ref / "best.toml").read_text() == (out / "best.toml").read_text()

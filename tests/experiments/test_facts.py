@@ -162,7 +162,17 @@ def _texts(path: Path) -> list[tuple[int, str]]:
 
 @pytest.mark.parametrize(
     "module",
-    ["report.py", "assumptions.py", "reproduce.py", "paper.py", "tables.py", "fuzzy_options.py"],
+    [
+        "report.py",
+        "report_case1.py",
+        "markdown.py",
+        "verdict.py",
+        "assumptions.py",
+        "reproduce.py",
+        "paper.py",
+        "tables.py",
+        "fuzzy_options.py",
+    ],
 )
 def test_no_number_is_typed_into_the_report_text(module):
     typed = [

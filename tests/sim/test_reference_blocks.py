@@ -163,7 +163,9 @@ def ref(name: str, rtol: float = 1e-10, max_step: float = 2e-3, eps_bl: float = 
 
 
 def _errors(res, r) -> dict[tuple[str, str], float]:
-    assert res.success
+    # an accuracy check: the run must not diverge; several of these loops are unstable
+    # (res.status 'unstable', lfckit.sim.verdict), which integration accuracy ignores
+    assert res.diverged_at is None
     return {(s, k): res.indices(s)[k] / v - 1 for s, idx in r.items() for k, v in idx.items()}
 
 

@@ -60,7 +60,7 @@ def test_series_bad_csv(tmp_path):
     p = tmp_path / "bad.csv"
     p.write_text("t,load\n0,abc\n", encoding="utf-8")
     sc = Scenario(t_end=1.0, dt=0.05, loads=[LoadSeries(area=1, file=str(p))])
-    with pytest.raises(ConfigError, match="two numbers"):
+    with pytest.raises(ConfigError, match="two finite numbers"):
         load_grid(sc, 1)
 
 

@@ -184,3 +184,34 @@ def test_study_file_error_in_the_second_entry_says_2(tmp_path):
         load_study(path)
     assert info.value.field == "study.optimizers[2]"
     assert str(info.value).startswith(f"{path}: study.optimizers[2]: 'p so' is not a valid")
+
+
+def test_case_may_be_a_builtin_example_name(tmp_path, monkeypatch):
+    # before: "case file 'paper-tune-pid' not found"; `lfckit tune` accepts the name
+    from lfckit.examples import example_path
+
+    path = write_study_file(tmp_path, "", case="paper-tune-pid")
+    monkeypatch.chdir("/")
+    spec = load_study(path)
+    assert spec.case == "paper-tune-pid"
+    assert spec.case_path() == example_path("paper-tune-pid").resolve()
+
+
+def test_a_file_next_to_the_study_wins_over_an_example_name(tmp_path):
+    (tmp_path / "paper-tune-pid").write_text("[tune]\n")
+    path = write_study_file(tmp_path, "", case="paper-tune-pid")
+    assert load_study(path).case_path() == (tmp_path / "paper-tune-pid").resolve()
+
+
+def test_case_that_is_a_folder_says_so(tmp_path):
+    path = write_study_file(tmp_path, "", case=".")
+    with pytest.raises(ConfigError, match="is a folder, not a case file") as info:
+        load_study(path)
+    assert info.value.field == "study.case" and "paper-tune-pid" in info.value.reason
+
+
+def test_name_defaults_to_the_file_stem(tmp_path):
+    path = write_study_file(tmp_path, "")
+    path.write_text(path.read_text().replace('name = "case1"\n', ""))
+    renamed = path.rename(tmp_path / "table-3.toml")
+    assert load_study(renamed).name == "table-3"

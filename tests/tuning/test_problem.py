@@ -161,8 +161,12 @@ def test_evaluate_equals_simulating_one_by_one():
     X = np.array([p.x_case(), [2, 3, 5, 6, 1, 2], [4, 4, 9, 9, 0.5, 0.5]], dtype=float)
     got = p.scenario_costs(X)
     ref = _one_by_one(p, X)
-    np.testing.assert_allclose(got, ref, rtol=1e-12, atol=0)
-    np.testing.assert_allclose(p.evaluate(X), ref.sum(axis=1), rtol=1e-12)
+    # X[2] is an unstable loop kept bounded by the GRC (Re λ = +0.92): its simulation has a
+    # finite J, the problem penalises it (issue 15, lfckit.sim.verdict)
+    np.testing.assert_allclose(got[:2], ref[:2], rtol=1e-12, atol=0)
+    assert np.isfinite(ref[2]).all() and np.isinf(got[2]).all()
+    np.testing.assert_allclose(p.evaluate(X)[:2], ref[:2].sum(axis=1), rtol=1e-12)
+    assert p.evaluate(X)[2] > p.penalty
 
 
 def test_sum_and_max_combination_with_weights():
@@ -195,7 +199,9 @@ def test_area_scenario_and_extra_loads():
 
 def test_destabilising_candidate_gets_finite_penalty_above_any_stable_J():
     p = TuningProblem.from_case(pid_case(lower=[-50.0, -50.0, 0.0]))
-    X = np.array([p.x_case(), [-50, -50, -50, -50, 0.0, 0.0], [10, 10, 10, 10, 10, 10]])
+    # X[2] stable in both scenarios (10 × 6 was used before issue 15, but its loop is unstable
+    # in the slow scenario, Re λ = +0.10, and is penalised now)
+    X = np.array([p.x_case(), [-50, -50, -50, -50, 0.0, 0.0], [2, 3, 5, 6, 1, 2]])
     c, v = p.scenario_costs_and_violations(X)
     assert not np.isfinite(c[1]).any()  # diverges in both scenarios
     j = p.evaluate(X)

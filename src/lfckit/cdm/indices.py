@@ -8,6 +8,7 @@ which follow Manabe's coefficient diagram method.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -168,6 +169,35 @@ def _as_gamma(gamma: ArrayLike, *, allow_empty: bool) -> FloatArray:
     return g
 
 
+#: largest decade |log10 a_i| of a target coefficient (floats reach about 1e±308; the design
+#: multiplies the target by the plant's coefficients)
+TARGET_MAX_DECADES = 300.0
+
+
+def _check_target_range(a0: float, tau: float, g: FloatArray) -> None:
+    """DesignError, naming a0, τ or γ, when a target coefficient would leave the float range.
+
+    ``log10 a_i = log10 a0 + i log10 τ − Σ_{j=1}^{i−1} j log10 γ_{i−j}`` is evaluated in
+    logarithms, so ``tau = 1e308`` or ``γ = 1e-300`` is refused instead of overflowing.
+    """
+    n = g.size + 1
+    lg = [math.log10(v) for v in g.tolist()]
+    lt, la = math.log10(tau), math.log10(a0)
+    for i in range(n + 1):
+        from_tau = i * lt
+        from_gamma = -sum(j * lg[i - j - 1] for j in range(1, i))
+        dec = la + from_tau + from_gamma
+        if abs(dec) > TARGET_MAX_DECADES:
+            parts = {"a0": abs(la), "tau": abs(from_tau), "gamma": abs(from_gamma)}
+            name = max(parts, key=parts.__getitem__)  # the largest contribution
+            raise DesignError(
+                f"{name}: a0 = {a0:g}, tau = {tau:g} s and gamma = {format_received(g)} give a "
+                f"target coefficient a_{i} ≈ 1e{dec:+.0f}, outside the float range (1e±"
+                f"{TARGET_MAX_DECADES:.0f}); hint: tau is in seconds (the paper's 0.88 s) and "
+                f"the stability indices γ_i are of order 1 to 30 (a0 = K_B0·N(0))"
+            )
+
+
 def target_polynomial(a0: float, tau: float, gamma: ArrayLike) -> FloatArray:
     r"""Target characteristic polynomial from a_0, τ and the stability indices (eqs. 12–13).
 
@@ -212,8 +242,9 @@ def target_polynomial(a0: float, tau: float, gamma: ArrayLike) -> FloatArray:
         if not (np.isfinite(val) and val > 0.0):
             raise DesignError(
                 f"{name}: received {val!r}, expected a finite value > 0; hint: a0 = K_B0·N(0) "
-                f"and tau is in seconds"
+                f"(a CDM controller's kb0 must be > 0) and tau is in seconds"
             )
+    _check_target_range(float(a0), float(tau), g)
     n = g.size + 1
     a = np.empty(n + 1)  # ascending: a[i] is the coefficient of s**i
     a[0] = a0

@@ -10,7 +10,10 @@ import numpy as np
 
 from lfckit.errors import ConfigError
 
-__all__ = ["register"]
+__all__ = ["MODES", "register"]
+
+#: ``lfckit cdm design --mode`` choices; the library's hints name the last three
+MODES = ("paper", "exact", "lstsq", "rows")
 
 
 def _floats(text: str, name: str) -> list[float]:
@@ -34,18 +37,62 @@ def _plant(args: argparse.Namespace, area: int) -> Any:
     return case, area_plant(sysm, area)
 
 
+def _area_path(path: str, area: int) -> str:
+    """``x.svg`` → ``x_area1.svg`` (no suffix: ``.png``)."""
+    from pathlib import Path
+
+    q = Path(path)
+    return str(q.with_name(f"{q.stem}_area{area}{q.suffix or '.png'}"))
+
+
+def _check_diagram(args: argparse.Namespace) -> None:
+    """Refuse an unusable ``--diagram`` path before any design work."""
+    from lfckit._io import check_output_file, image_formats
+
+    if args.diagram:
+        check_output_file(args.diagram, kinds=image_formats(), field="--diagram")
+
+
+def _print_verdict(v: Any) -> None:
+    """Coefficients, stability indices γ (with γ* and the margin), roots and the message."""
+
+    def row(x: Any) -> str:
+        return "—" if x is None else np.array2string(np.asarray(x), precision=4, separator=", ")
+
+    print("P(s) coefficients (highest power first):", row(v.coefficients))
+    print("γ_i  = a_i² / (a_{i+1} a_{i-1}):", row(v.gamma))
+    print("γ*_i = 1/γ_{i+1} + 1/γ_{i-1}:   ", row(v.gamma_star))
+    print("γ_i / (1.12 γ*_i):              ", row(v.margin))
+    print("roots (rad/s):")
+    for r in v.roots:
+        print(f"    {r.real:+.6g} {r.imag:+.6g}j")
+    print(v.message)
+
+
 def _diagram(p: Any, path: str, label: str) -> None:
+    from lfckit._io import output_errors
     from lfckit.cdm import plot_coefficient_diagram
     from lfckit.plotting import save_figure
 
     fig = plot_coefficient_diagram(np.asarray(p, float), label=label)
-    save_figure(fig, path)
+    with output_errors(path, field="--diagram"):
+        save_figure(fig, path)
 
 
 def _cmd_design(args: argparse.Namespace) -> int:
     from lfckit.cdm import cdm_design, paper_cdm_opt_design
 
+    _check_diagram(args)
     gamma = _floats(args.gamma, "--gamma")
+    rows = None
+    if args.mode == "rows":
+        if not args.rows:
+            raise ConfigError("--mode rows needs --rows, the powers of s to match, e.g. '0 1 3'")
+        rows = [int(r) for r in _floats(args.rows, "--rows")]
+        if any(r < 0 or r != f for r, f in zip(rows, _floats(args.rows, "--rows"), strict=True)):
+            raise ConfigError(f"--rows must be powers of s (integers >= 0), got {args.rows!r}")
+    elif args.rows:
+        raise ConfigError(f"--rows is for --mode rows, not --mode {args.mode}")
     out: list[dict[str, Any]] = []
     areas = [args.area] if args.area else None
     case, _ = _plant(args, 1)
@@ -81,6 +128,7 @@ def _cmd_design(args: argparse.Namespace) -> int:
                 gamma=gamma,
                 a0=kb0[area - 1] * float(pp.num[-1]),
                 mode=args.mode,
+                rows=rows,
             )
         out.append({"area": area, **d.to_dict()})
         if not args.json:
@@ -90,8 +138,7 @@ def _cmd_design(args: argparse.Namespace) -> int:
             )
             print(d.to_table())
         if args.diagram:
-            stem = args.diagram.removesuffix(".png")
-            _diagram(d.achieved, f"{stem}_area{area}.png", f"area {area} achieved P")
+            _diagram(d.achieved, _area_path(args.diagram, area), f"area {area} achieved P")
     if args.json:
         print(json.dumps(out, indent=2))
     return 0
@@ -101,13 +148,17 @@ def _cmd_check(args: argparse.Namespace) -> int:
     from lfckit.cdm import lipatov_check, table2_cdm_opt
     from lfckit.cdm.presets import paper_printed_polynomials
 
+    _check_diagram(args)
     if args.poly:
         p = _floats(args.poly, "--poly")
         v = lipatov_check(p)
-        print(json.dumps(v.to_dict(), indent=2) if args.json else v.message)
+        if args.json:
+            print(json.dumps(v.to_dict(), indent=2))
+        else:
+            _print_verdict(v)
         if args.diagram:
             _diagram(p, args.diagram, "P(s)")
-        return 0
+        return 0 if v.hurwitz else 3
     # the paper's Table 2 CDM-OPT: printed P_target against the achieved Ac·D + Bc·N
     case, _ = _plant(args, 1)
     t2 = table2_cdm_opt()
@@ -140,8 +191,7 @@ def _cmd_check(args: argparse.Namespace) -> int:
                     f"(ratio {achieved[-1] / tgt[-1]:.3g})"
                 )
         if args.diagram:
-            stem = args.diagram.removesuffix(".png")
-            _diagram(achieved, f"{stem}_area{area}.png", f"area {area} achieved P")
+            _diagram(achieved, _area_path(args.diagram, area), f"area {area} achieved P")
     # the paper designs each area on a decoupled plant; the coupled two-area loop differs
     eig = _coupled_eigenvalues(case, t2)
     if args.json:
@@ -194,9 +244,16 @@ def register(sub: Any) -> None:
     d.add_argument("--kb0", required=True, help="Bc(0) per area (one value or one per area)")
     d.add_argument(
         "--mode",
-        choices=["paper", "exact", "lstsq"],
+        choices=MODES,
         default="paper",
-        help="paper: rows s0,s1,s3,s5,s6 (Table 2); exact: square Sylvester solve",
+        help="paper: the paper's rows s0,s1,s3,s5,s6 (Table 2); exact: square Sylvester solve; "
+        "lstsq: least squares on every power of s; rows: match only the powers in --rows",
+    )
+    d.add_argument(
+        "--rows",
+        default=None,
+        metavar="'0 1 3'",
+        help="powers of s matched exactly (--mode rows)",
     )
     d.add_argument(
         "--deg-ac",
@@ -213,7 +270,11 @@ def register(sub: Any) -> None:
     d.set_defaults(func=_cmd_design)
     c = csub.add_parser("check", help="Lipatov check; default: the paper's Table 2 findings")
     c.add_argument("case", nargs="?", default="paper-case2-pid")
-    c.add_argument("--poly", help="check this polynomial (descending coefficients) instead")
+    c.add_argument(
+        "--poly",
+        help="check this polynomial (descending coefficients) instead: prints γ, γ*, roots; "
+        "exit 3 when a root has Re >= 0",
+    )
     c.add_argument("--json", action="store_true")
     c.add_argument("--diagram", metavar="FILE.png")
     c.set_defaults(func=_cmd_check)

@@ -67,7 +67,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"lfckit: error: {msg}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print("lfckit: interrupted; finished results were kept", file=sys.stderr)
+        kept = (  # simulate writes its --csv/--plot only after the run
+            "nothing was written" if args.command == "simulate" else "finished results were kept"
+        )
+        print(f"lfckit: interrupted; {kept}", file=sys.stderr)
         return 130
     except (BrokenPipeError, ConnectionResetError):
         return 1

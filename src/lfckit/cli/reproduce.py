@@ -6,10 +6,12 @@ Thin: parses the options and calls :func:`lfckit.experiments.reproduce`.
 from __future__ import annotations
 
 import argparse
+import shlex
 import sys
+from pathlib import Path
 from typing import Any
 
-from lfckit.errors import ConfigError
+from lfckit.errors import ConfigError, LfcError
 
 __all__ = ["register"]
 
@@ -43,21 +45,53 @@ def _cmd(args: argparse.Namespace) -> int:
     if args.workers is not None and args.scheduler is not None:
         raise ConfigError("give --workers or --scheduler, not both", field="--scheduler")
     check_writable(args.out, resume=args.resume)
-    rep = reproduce(
-        args.out,
-        cases=args.case,
-        quick=args.quick,
-        workers=args.workers,
-        scheduler=args.scheduler,
-        resume=args.resume,
-        progress=not args.no_progress,
-    )
+    try:
+        rep = reproduce(
+            args.out,
+            cases=args.case,
+            quick=args.quick,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            resume=args.resume,
+            progress=not args.no_progress,
+        )
+    except KeyboardInterrupt:
+        kept = len(list(Path(args.out, "case1").rglob("run_*.json")))
+        what = f"{kept} finished Case 1 run(s) kept" if 1 in args.case else "nothing to keep"
+        print(
+            f"lfckit: interrupted; {what} in {args.out} (marked INCOMPLETE); "
+            f"continue with: {_resume_command(args)}",
+            file=sys.stderr,
+        )
+        return 130
+    except OSError as exc:  # a full disk mid-run (lfckit._io.OutputError and the like)
+        reason = str(exc) if isinstance(exc, LfcError) else f"{exc.strerror or exc}"
+        raise ConfigError(
+            f"{reason}; {args.out} is marked INCOMPLETE with its finished Case 1 runs: free "
+            f"space, then continue with: {_resume_command(args)}",
+            field="--out",
+        ) from None
     print(
         f"reproduction written to {rep.out} ({rep.timings.get('total', 0):.1f} s); "
         f"open {rep.out / 'report.html'}",
         file=sys.stderr,
     )
     return 0
+
+
+def _resume_command(args: argparse.Namespace) -> str:
+    """The command line that continues this reproduction."""
+    parts = ["lfckit", "reproduce"]
+    if sorted(args.case) != [1, 2, 3, 4, 5, 6]:
+        parts += ["--case", ",".join(str(c) for c in sorted(set(args.case)))]
+    if args.quick:
+        parts.append("--quick")
+    if args.workers is not None:
+        parts += ["--workers", str(args.workers)]
+    if args.scheduler is not None:
+        parts += ["--scheduler", shlex.quote(args.scheduler)]
+    parts += ["--out", shlex.quote(str(args.out)), "--resume"]
+    return " ".join(parts)
 
 
 def register(subparsers: Any) -> None:

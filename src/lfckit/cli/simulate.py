@@ -1,4 +1,12 @@
-"""``lfckit simulate``: simulate a case file (or a sweep of it) and print its indices."""
+"""``lfckit simulate``: simulate a case file (or a sweep of it) and print its indices.
+
+Exit code per outcome (:mod:`lfckit.sim.verdict`; the JSON ``status`` field, and the
+``verdict`` line, say the same): 0 ``settled``; 0 ``not_settled`` (stable, but a Δf/ΔPtie is
+outside its settling band at the end: a warning on stderr); 3 ``diverged`` (a state passed the
+divergence bound); 5 ``unstable`` (a linearised mode with Re λ ≥ 0, or a growing envelope at the
+end, although the states stayed bounded); 2 an input error. ``--sweep`` exits 0 whatever its rows'
+outcomes.
+"""
 
 from __future__ import annotations
 
@@ -21,7 +29,17 @@ def register(subparsers: Any) -> None:
     )
     s.add_argument("--json", action="store_true", help="print the indices as one JSON object")
     s.add_argument("--plot", metavar="FILE.png", help="write a plot of the responses")
-    s.add_argument("--csv", metavar="FILE.csv", help="write the trajectories as CSV")
+    s.add_argument(
+        "--csv",
+        metavar="FILE.csv",
+        help="write the stored trajectories as CSV (headers with units, e.g. 'df1 [Hz]')",
+    )
+    s.add_argument(
+        "--decimate",
+        type=_positive_int,
+        metavar="N",
+        help="store every N-th step for --plot/--csv (default: [metrics] decimate, else ~10 ms)",
+    )
     s.add_argument(
         "--sweep",
         metavar="PARAMS.csv",
@@ -29,6 +47,44 @@ def register(subparsers: Any) -> None:
     )
     s.add_argument("--compact", action="store_true", help="one-line JSON for --sweep")
     s.set_defaults(func=_cmd_simulate)
+
+
+def _positive_int(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}")
+    return n
+
+
+def _check_outputs(args: argparse.Namespace) -> None:
+    """Refuse unusable ``--plot``/``--csv`` paths before the simulation runs."""
+    from lfckit._io import check_output_file, image_formats
+
+    if args.plot:
+        check_output_file(args.plot, kinds=image_formats(), field="--plot")
+    if args.csv:
+        check_output_file(args.csv, kinds=("csv",), field="--csv")
+
+
+def _write_csv(res: Any, path: str) -> str:
+    """Write the stored trajectories with unit headers; return a one-line summary."""
+    from lfckit._io import atomic_open, output_errors
+    from lfckit.sim.result import signal_unit
+
+    df = res.to_pandas()
+    df.columns = [f"{c} [{signal_unit(c)}]" for c in df.columns]
+    df.index.name = "t [s]"
+    with output_errors(path, field="--csv"), atomic_open(path, "w", newline="") as fh:
+        df.to_csv(fh)
+    step = float(res.t[1] - res.t[0]) if len(res.t) > 1 else res.dt
+    return (
+        f"csv written to {path}: {len(df)} rows × {df.shape[1]} signals, every "
+        f"{round(step / res.dt)} step(s) of dt = {res.dt:g} s (one row per {step:g} s); "
+        "indices use every step"
+    )
 
 
 def _fmt(v: float | None) -> str:
@@ -41,14 +97,18 @@ def _fmt(v: float | None) -> str:
 
 def _print_table(d: dict[str, Any]) -> None:
     cols = ["ISE", "ITSE", "IAE", "ITAE", "settling_time", "overshoot", "undershoot", "final"]
-    head = f"{'signal':<8}" + "".join(f"{c:>14}" for c in cols)
+    units = d["units"]
+    head = f"{'signal':<12}" + "".join(f"{c:>14}" for c in cols)
     print(head)
+    print(f"{'':<12}" + "".join(f"{'[' + units['indices'][c] + ']':>14}" for c in cols))
     print("-" * len(head))
     for name, ind in d["signals"].items():
-        print(f"{name:<8}" + "".join(f"{_fmt(ind[c]):>14}" for c in cols))
+        label = f"{name} [{units['signals'][name]}]"
+        print(f"{label:<12}" + "".join(f"{_fmt(ind[c]):>14}" for c in cols))
     j = d["J"]
     print("-" * len(head))
-    print(f"{'J (Σ Δf)':<8}" + "".join(f"{_fmt(j[c]):>14}" for c in cols[:4]))
+    print(f"{'J (Σ Δf)':<12}" + "".join(f"{_fmt(j[c]):>14}" for c in cols[:4]))
+    print(f"y is the signal's unit; J in {', '.join(f'{k} {v}' for k, v in units['J'].items())}")
     print(f"window {d['window'][0]:g}–{d['window'][1]:g} s; {d['message']}")
 
 
@@ -57,33 +117,38 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from lfckit.config.sweep import run_sweep
 
     case = lfckit.load_case(args.case)
+    _check_outputs(args)
     if args.sweep:
         out = run_sweep(case, args.sweep)
         print(json.dumps(out, indent=None if args.compact else 2))
         return 0
-    res = lfckit.simulate(case, store=bool(args.plot or args.csv))
+    res = lfckit.simulate(case, store=bool(args.plot or args.csv), decimate=args.decimate)
     d = res.to_dict()
     if args.json:
         print(json.dumps(d, indent=2))
     else:
         print(f"case: {case.name or case.source}")
         _print_table(d)
-        for w in range(1, len(res.windows)):
-            j = res.to_dict(w)["J"]
+        for w in d["windows"][1:]:  # the same windows as --json, primary first
             print(
-                f"J over {res.windows[w][0]:g}–{res.windows[w][1]:g} s: "
-                + ", ".join(f"{k} {_fmt(v)}" for k, v in j.items())
+                f"J over {w['window'][0]:g}–{w['window'][1]:g} s: "
+                + ", ".join(f"{k} {_fmt(v)}" for k, v in w["J"].items())
             )
     if args.csv:
-        from lfckit._io import atomic_open
-
-        with atomic_open(args.csv, "w", newline="") as fh:
-            res.to_pandas().to_csv(fh)
+        summary = _write_csv(res, args.csv)
+        if not args.json:
+            print(summary)
     if args.plot:
+        from lfckit._io import output_errors
         from lfckit.plotting import plot_responses, save_figure
 
         fig = plot_responses([res], [case.name or "response"], title=case.name or None)
-        save_figure(fig, args.plot)
+        with output_errors(args.plot, field="--plot"):
+            save_figure(fig, args.plot)
         if not args.json:
             print(f"plot written to {args.plot}")
-    return 0 if res.success else 3
+    if res.status == "not_settled":
+        import sys
+
+        print(f"lfckit: warning: {res.verdict}", file=sys.stderr)
+    return {"settled": 0, "not_settled": 0, "diverged": 3, "unstable": 5}[res.status]

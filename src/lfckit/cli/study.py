@@ -16,6 +16,46 @@ def _check_writable(out: Path) -> None:
     check_writable_dir(out)
 
 
+def _check_executor_args(args: argparse.Namespace) -> None:
+    """``--workers``/``--dask-local`` >= 1 and a non-empty ``--scheduler``, before any work."""
+    from lfckit.errors import ConfigError
+
+    for flag, value in (("--workers", args.workers), ("--dask-local", args.dask_local)):
+        if value is not None and value < 1:
+            raise ConfigError(f"must be >= 1, got {value}", field=flag)
+    if args.scheduler is not None and not args.scheduler.strip():
+        raise ConfigError(
+            "must be a dask scheduler address like 'tcp://host:8786', got ''", field="--scheduler"
+        )
+
+
+def _write_best(spec: Any, res: Any, out: Path) -> None:
+    """``best.toml``: a ready case file with the controller of the study's best run."""
+    import tomli_w
+
+    import lfckit
+    from lfckit._io import atomic_write_text
+    from lfckit.tuning.checks import apply_overrides
+    from lfckit.tuning.problem import TuningProblem
+
+    best = min(res.records, key=lambda r: r.fun)
+    point = (spec.grid or [None])[best.grid_index] if best.grid_index is not None else None
+    problem = TuningProblem.from_case(
+        apply_overrides(lfckit.load_case(spec.case_path()), point or {})
+    )
+    x = list(best.x)
+    try:
+        body = tomli_w.dumps(problem.case_dict(x))
+    except ValueError as exc:
+        print(f"lfckit: warning: best.toml not written ({exc})", file=sys.stderr)
+        return
+    header = (
+        f"# Best run of study {spec.name!r}: {best.task_id} ({best.path}), J = {best.fun:.8g}\n"
+        + "".join(f"#   {k} = {v:.10g}\n" for k, v in problem.as_dict(x).items())
+    )
+    atomic_write_text(out / "best.toml", header + body)
+
+
 def _cmd_study(args: argparse.Namespace) -> int:
     from lfckit.errors import ConfigError
     from lfckit.plotting import save_figure
@@ -29,24 +69,12 @@ def _cmd_study(args: argparse.Namespace) -> int:
     from lfckit.studies.executors import open_executor
     from lfckit.tuning.tune import tune_run
 
+    _check_executor_args(args)
     spec = load_study(args.study)
-    # validate the case and its [tune] table before any long computation
-    import lfckit
-    from lfckit.tuning.problem import TuningProblem
+    # the case, every grid point and the optimizers' settings are checked before any work
+    from lfckit.tuning.checks import check_study
 
-    problem = TuningProblem.from_case(lfckit.load_case(spec.case_path()))
-    # the optimizers' settings are checked before any long computation too
-    from lfckit.optim.registry import get_optimizer
-
-    for name in spec.optimizers:
-        get_optimizer(name)(
-            problem.lower,
-            problem.upper,
-            pop_size=spec.pop,
-            max_iter=spec.iters,
-            rng=0,
-            **dict(spec.options.get(name, {})),
-        )
+    problem = check_study(spec, candidate=args.dry_run)
     if args.dry_run:
         print(
             f"study {spec.name}: {spec.n_tasks()} run(s) of {', '.join(spec.optimizers)} "
@@ -77,8 +105,16 @@ def _cmd_study(args: argparse.Namespace) -> int:
         )
     table = res.statistics()
     print(table.to_string(index=False))
-    if res.records:
-        save_figure(plot_convergence(res), out / "convergence.png")
+    try:
+        if res.records:
+            save_figure(plot_convergence(res), out / "convergence.png")
+            _write_best(spec, res, out)
+    except OSError as exc:
+        raise ConfigError(
+            f"cannot write to {out} ({exc.strerror or exc}); the runs are saved, rerun with "
+            "--resume",
+            field="--out",
+        ) from None
     if res.interrupted:
         print(
             f"interrupted: {len(res.records)} of {res.total} run(s) saved; continue with --resume",
@@ -92,7 +128,10 @@ def _cmd_study(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return 1
-    print(f"written to {out}/: table3.csv, table3.md, convergence.png, runs/", file=sys.stderr)
+    print(
+        f"written to {out}/: table3.csv, table3.md, convergence.png, best.toml, runs/",
+        file=sys.stderr,
+    )
     return 0
 
 

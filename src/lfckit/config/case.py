@@ -2,8 +2,10 @@
 
 A case file has the tables ``[system]``, ``[controller]``, ``[scenario]``, ``[metrics]`` and,
 for tuning, ``[tune]``; a top-level ``plugins = ["file.py", ...]`` names Python files that
-register their own controller or device types (:mod:`lfckit.config.plugins`). Unknown keys,
-wrong types and non-physical values are errors that name the file, the field and the reason.
+register their own controller or device types (:mod:`lfckit.config.plugins`). ``[system]``
+and ``[scenario]`` are required. Unknown keys, wrong types (a quoted number or a boolean where
+a number belongs: :mod:`lfckit.config.types`) and non-physical values are errors that name the
+file, the field and the reason.
 Areas and list entries are numbered from 1 in messages.
 """
 
@@ -14,15 +16,25 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Annotated, Any, Literal, Self
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+import numpy as np
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    ValidationError,
+    model_validator,
+)
 
 from lfckit.config.areas import check_area
-from lfckit.config.errors import pydantic_error, register_union_tags
+from lfckit.config.errors import FieldError, field_path, pydantic_error, register_union_tags
+from lfckit.config.limits import check_case_counts, steps_problem
 from lfckit.config.plugins import load_plugins
 from lfckit.config.toml import read_toml
+from lfckit.config.types import PositiveReal, Real, StrictInt, reject_text_and_bool
 from lfckit.control import ControllerSpec, NoController, parse_controller
-from lfckit.errors import ConfigError
-from lfckit.sim.scenario import Scenario
+from lfckit.errors import ConfigError, DesignError
+from lfckit.sim.scenario import LoadSeries, Scenario, SolarPower, WindPower, renewable_profile
 from lfckit.system.devices import parse_device
 from lfckit.system.presets import PRESETS, get_preset
 from lfckit.system.spec import GDB, GRC, Area, System, TieLine
@@ -54,25 +66,36 @@ class MetricsSpec(BaseModel):
         Further windows (reported too, e.g. the paper's 0–30 s and 0–50 s).
     settling_band : float
         Absolute band for the settling time (default 1e-5, in the signal's unit).
+    decimate : int, optional
+        Store every ``decimate``-th step of the trajectories (``--plot``, ``--csv``,
+        ``to_pandas``; default: about 10 ms spacing). Indices always use every step.
     """
 
     model_config = _FROZEN
-    window: tuple[float, float] | None = None
-    windows: list[tuple[float, float]] = Field(default_factory=list)
-    settling_band: Annotated[float, Field(gt=0, allow_inf_nan=False)] = 1e-5
+    window: tuple[Real, Real] | None = None
+    windows: list[tuple[Real, Real]] = Field(default_factory=list)
+    settling_band: PositiveReal = 1e-5
+    decimate: Annotated[StrictInt, Field(ge=1, le=10**9)] | None = None
 
     @model_validator(mode="after")
     def _check(self) -> Self:
-        for w in ([self.window] if self.window else []) + list(self.windows):
+        for path, w in _windows(self):
             if not (math.isfinite(w[0]) and math.isfinite(w[1]) and 0 <= w[0] < w[1]):
-                raise ValueError(f"a window must satisfy 0 <= t0 < t1, got {list(w)}")
+                raise FieldError(path, f"a window must satisfy 0 <= t0 < t1, got {list(w)}")
         return self
+
+
+def _windows(metrics: MetricsSpec) -> list[tuple[tuple[str | int, ...], tuple[float, float]]]:
+    """The windows of a ``[metrics]`` table with their paths in it (``window``,
+    ``windows[k]``), primary first."""
+    head = [(("window",), metrics.window)] if metrics.window is not None else []
+    return head + [(("windows", k), w) for k, w in enumerate(metrics.windows)]
 
 
 class _SystemSection(BaseModel):
     model_config = _FROZEN
     preset: str | None = None
-    grc: GRC | float | None = None
+    grc: Annotated[GRC | Real, BeforeValidator(reject_text_and_bool)] | None = None
     gdb: GDB | Literal["none"] | None = None
     areas: list[dict[str, Any]] | None = None
     tie_lines: list[dict[str, Any]] | None = None
@@ -181,6 +204,23 @@ class Case:
 register_union_tags(_TAGS)
 
 
+def _check_design(controller: Any, system: System, source: str | None) -> None:
+    """Design a controller given by design parameters (CDM from τ, γ, K_B0) once, so that an
+    impossible design names the file and the ``[controller]`` table before any work."""
+    try:
+        controller.for_simulation(system)
+    except DesignError as exc:
+        msg, field = str(exc), "controller"
+        # the design names the design parameter it refuses first ("tau: …"; a0 = K_B0·N(0))
+        for prefix, name in (("tau: ", "tau"), ("gamma: ", "gamma"), ("a0: ", "kb0")):
+            if msg.startswith(prefix):
+                field = f"controller.{name}"
+                msg = msg if name == "kb0" else msg[len(prefix) :]
+        raise ConfigError(
+            f"{msg}; change these [controller] values", field=field, source=source
+        ) from None
+
+
 def case_from_dict(
     data: dict[str, Any], *, source: str | None = None, base_dir: Path | None = None
 ) -> Case:
@@ -189,6 +229,7 @@ def case_from_dict(
     The files in ``plugins`` (relative to ``base_dir``) are imported first
     (:mod:`lfckit.config.plugins`), so the types they register are valid in the case.
     """
+    check_case_counts(data, source=source)
     load_plugins(data.get("plugins"), base_dir=base_dir, source=source)
     try:
         model = _CaseModel.model_validate(data)
@@ -197,21 +238,45 @@ def case_from_dict(
         raise pydantic_error(exc, source=source) from None
     except ConfigError as exc:
         raise ConfigError(exc.reason, field=exc.field, source=source) from None
+    if "scenario" not in data:
+        # without it the run would be a silent 50-s run with no load (all zeros)
+        raise ConfigError(
+            "missing [scenario] table: give the horizon t_end and the [[scenario.loads]] "
+            "(an explicit empty [scenario] runs 50 s with no load)",
+            field="scenario",
+            source=source,
+        )
     n = system.n_areas
     try:
         model.controller.check_areas(n)
     except ValueError as exc:
         raise ConfigError(str(exc), field="controller", source=source) from None
+    why = steps_problem(model.scenario.t_end, model.scenario.dt)
+    if why is not None:
+        raise ConfigError(why, field="scenario.dt", source=source)
+    _check_design(model.controller, system, source)
     for k, ld in enumerate(model.scenario.loads):
         check_area(ld.area, n, field=f"scenario.loads[{k + 1}].area", source=source)
+        if isinstance(ld, LoadSeries) and ld.file is not None:
+            # the series file is read (and checked) here, before any work
+            ld.data(base_dir, field=f"scenario.loads[{k + 1}].file", source=source)
+        elif isinstance(ld, WindPower | SolarPower):
+            # the profile's own grid and event count are limited (lfckit.config.limits)
+            try:
+                renewable_profile(ld, np.zeros(1), model.scenario.t_end)
+            except ConfigError as exc:
+                key = (exc.field or "").rsplit(".", 1)[-1]
+                raise ConfigError(
+                    exc.reason, field=f"scenario.loads[{k + 1}].{key}", source=source
+                ) from None
     for k, ch in enumerate(model.scenario.changes):
         if ch.area is not None:
             check_area(ch.area, n, field=f"scenario.changes[{k + 1}].area", source=source)
-    for w in ([model.metrics.window] if model.metrics.window else []) + model.metrics.windows:
+    for path, w in _windows(model.metrics):
         if w[1] > model.scenario.t_end + 1e-9:
             raise ConfigError(
                 f"window {list(w)} ends after t_end = {model.scenario.t_end} s",
-                field="metrics.window",
+                field=field_path(("metrics", *path)),
                 source=source,
             )
     return Case(

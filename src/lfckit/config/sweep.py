@@ -7,10 +7,12 @@ A sweep CSV has a header of parameter addresses (:mod:`lfckit.config.address`: `
 from __future__ import annotations
 
 import csv
+import io
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+from lfckit.config import limits
 from lfckit.config.address import Address, apply_values, parse_address
 from lfckit.config.case import Case
 from lfckit.errors import ConfigError
@@ -57,16 +59,27 @@ def apply_parameters(case: Case, values: dict[str, float], *, source: str | None
 def read_sweep(path: str | Path) -> list[dict[str, float]]:
     """Read a sweep CSV (header of parameter names, one row per variant)."""
     p = Path(path)
-    if p.is_dir():
-        raise ConfigError("is a directory, not a CSV file", source=str(p))
+    raw = limits.read_bounded(p, limit=limits.MAX_CSV_BYTES, what="CSV")
     try:
-        with open(p, newline="", encoding="utf-8") as fh:
-            rows = list(csv.reader(fh))
-    except FileNotFoundError:
-        raise ConfigError("file not found", source=str(p)) from None
-    except UnicodeDecodeError:
-        raise ConfigError("not UTF-8 text", source=str(p)) from None
-    rows = [r for r in rows if any(c.strip() for c in r)]
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"not UTF-8 text (byte {exc.start})", source=str(p)) from None
+    reader = csv.reader(io.StringIO(text, newline=""))
+    rows: list[list[str]] = []
+    try:
+        for r in reader:
+            if any(c.strip() for c in r):
+                rows.append(r)
+            if len(rows) > limits.MAX_SWEEP_ROWS + 1:
+                raise ConfigError(
+                    f"more than {limits.MAX_SWEEP_ROWS} data rows "
+                    "(lfckit.config.limits.MAX_SWEEP_ROWS)",
+                    source=str(p),
+                )
+    except csv.Error as exc:  # a field over csv's limit, a NUL byte
+        raise ConfigError(
+            f"line {reader.line_num}: not a valid CSV row ({exc})", source=str(p)
+        ) from None
     if len(rows) < 2:
         raise ConfigError("needs a header row and at least one data row", source=str(p))
     head = [h.strip() for h in rows[0]]

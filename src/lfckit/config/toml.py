@@ -6,6 +6,8 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
+from lfckit.config import limits
+from lfckit.config.limits import check_nesting, read_bounded
 from lfckit.errors import ConfigError
 
 __all__ = ["read_toml"]
@@ -26,18 +28,12 @@ def read_toml(path: str | Path) -> dict[str, Any]:
     Raises
     ------
     ConfigError
-        The path is a folder, missing, unreadable, empty, not UTF-8 or not TOML (``source``
-        is the path).
+        The path is a folder, missing, not a regular file, unreadable, larger than
+        :data:`lfckit.config.limits.MAX_TOML_BYTES`, empty, not UTF-8, not TOML, or nested
+        deeper than :data:`lfckit.config.limits.MAX_NESTING` (``source`` is the path).
     """
     p = Path(path)
-    if p.is_dir():
-        raise ConfigError("is a directory, not a TOML file", source=str(p))
-    try:
-        raw = p.read_bytes()
-    except FileNotFoundError:
-        raise ConfigError("file not found", source=str(p)) from None
-    except OSError as exc:
-        raise ConfigError(f"cannot read file ({exc.strerror})", source=str(p)) from None
+    raw = read_bounded(p, limit=limits.MAX_TOML_BYTES, what="TOML")
     if not raw.strip():
         raise ConfigError("file is empty", source=str(p))
     try:
@@ -45,6 +41,15 @@ def read_toml(path: str | Path) -> dict[str, Any]:
     except UnicodeDecodeError as exc:
         raise ConfigError(f"not UTF-8 text (byte {exc.start})", source=str(p)) from None
     try:
-        return tomllib.loads(text)
+        doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"invalid TOML: {exc}", source=str(p)) from None
+    except RecursionError:
+        # the parser recurses once per nested array or inline table
+        raise ConfigError(
+            f"arrays or tables nested more than {limits.MAX_NESTING} levels deep "
+            "(lfckit.config.limits.MAX_NESTING)",
+            source=str(p),
+        ) from None
+    check_nesting(doc, source=str(p))
+    return doc

@@ -28,6 +28,11 @@ case parsing use only the methods and class attributes below, never the concrete
 ========================  ==================================================================
 
 Per-area parameters are lists, area 1 first; a scalar is broadcast to every area.
+
+Numeric fields use the strict types of :mod:`lfckit.config.types` (``Real``,
+``PositiveReal``, ``NonNegReal``, ``Int``, …; :data:`Gains` for a per-area value), so a
+string or a boolean in a case file is an error naming the field, not a silently converted
+number; a plugin's controller type should use them too.
 """
 
 from __future__ import annotations
@@ -36,7 +41,9 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING, Annotated, Any, ClassVar
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, BeforeValidator, ConfigDict, model_validator
+
+from lfckit.config.types import Real, refuse_text_numbers, reject_text_and_bool
 
 if TYPE_CHECKING:
     from lfckit.sim.assemble import Expr, _Builder
@@ -44,9 +51,11 @@ if TYPE_CHECKING:
 
 __all__ = ["Controller", "FiniteFloat", "Gains", "StateSpace", "per_area_list"]
 
-FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
-#: a per-area parameter: one value per area, or a scalar for every area
-Gains = list[FiniteFloat] | FiniteFloat
+#: a finite number, no string or boolean (:data:`lfckit.config.types.Real`)
+FiniteFloat = Real
+#: a per-area parameter: one value per area, or a scalar for every area (a string or a
+#: boolean is refused at the field itself, not reported as "not a valid list")
+Gains = Annotated[list[FiniteFloat] | FiniteFloat, BeforeValidator(reject_text_and_bool)]
 #: ``(A (n, n), B (n,), C (n,), D)`` of a SISO block
 StateSpace = tuple[np.ndarray, np.ndarray, np.ndarray, float]
 
@@ -84,6 +93,12 @@ class Controller(BaseModel):
     type: str
     u_min: Gains | None = None
     u_max: Gains | None = None
+
+    @model_validator(mode="before")
+    @classmethod
+    def _strict_numbers(cls, data: object) -> object:
+        # a subclass's plain float/int fields refuse strings and booleans too
+        return refuse_text_numbers(cls, data)
 
     #: per-area fields (a list, or a scalar broadcast), tunable per area or shared
     per_area: ClassVar[tuple[str, ...]] = ()

@@ -15,13 +15,14 @@ designed into Ac, Bc on the nominal system by :meth:`CDMController.for_simulatio
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Annotated, ClassVar, Literal, Self
+from typing import TYPE_CHECKING, ClassVar, Literal, Self
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from pydantic import Field, model_validator
+from pydantic import model_validator
 
 from lfckit.cdm._poly import as_poly, format_received
+from lfckit.config.types import PositiveReal
 from lfckit.control.base import Controller, FiniteFloat, Gains, StateSpace, per_area_list
 from lfckit.control.cdm_design import design_cdm_controller
 from lfckit.control.registry import register_controller
@@ -64,8 +65,8 @@ class CDMController(Controller):
     type: Literal["cdm"] = "cdm"
     ac: list[list[FiniteFloat]] | None = None
     bc: list[list[FiniteFloat]] | None = None
-    tau: Annotated[float, Field(gt=0, allow_inf_nan=False)] | None = None
-    gamma: list[Annotated[float, Field(gt=0, allow_inf_nan=False)]] | None = None
+    tau: PositiveReal | None = None
+    gamma: list[PositiveReal] | None = None
     kb0: Gains | None = None
     design: Literal["paper", "exact"] = "paper"
     per_area: ClassVar[tuple[str, ...]] = ("kb0",)

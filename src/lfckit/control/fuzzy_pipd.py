@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Annotated, ClassVar, Literal
 import numpy as np
 from pydantic import Field
 
+from lfckit.config.types import Int, PositiveReal
 from lfckit.control.base import Controller, Gains
 from lfckit.control.fuzzy import FuzzyInference
 from lfckit.control.registry import register_controller
@@ -63,9 +64,9 @@ class FuzzyPIPDController(Controller):
     kpi: Gains
     kpd: Gains
     derivative: Literal["ideal", "filtered"] = "ideal"
-    n: Annotated[float, Field(gt=0, allow_inf_nan=False)] = 100.0
-    n_mf: Annotated[int, Field(ge=3, le=51)] = 7
-    rule_table: list[list[int]] | None = None
+    n: PositiveReal = 100.0
+    n_mf: Annotated[Int, Field(ge=3, le=51)] = 7
+    rule_table: list[list[Int]] | None = None
     and_op: Literal["min", "prod"] = "min"
     implication: Literal["min", "prod"] = "min"
     aggregation: Literal["max", "sum", "bounded-sum"] = "max"

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Annotated, ClassVar, Literal
+from typing import TYPE_CHECKING, ClassVar, Literal
 
 import numpy as np
-from pydantic import Field
 
+from lfckit.config.types import PositiveReal
 from lfckit.control.base import Controller, Gains, StateSpace
 from lfckit.control.registry import register_controller
 
@@ -46,7 +46,7 @@ class PIDController(Controller):
     kp: Gains
     ki: Gains
     kd: Gains
-    n: Annotated[float, Field(gt=0, allow_inf_nan=False)] = 100.0
+    n: PositiveReal = 100.0
     per_area: ClassVar[tuple[str, ...]] = ("kp", "ki", "kd")
     shared: ClassVar[tuple[str, ...]] = ("n",)
 

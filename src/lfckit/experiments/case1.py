@@ -182,9 +182,10 @@ def run_case1(
         for th in threads:
             while th.is_alive():
                 th.join(0.2)
-    if errors:
-        key, exc = next(iter(errors.items()))
-        raise exc
+    if errors:  # the first study in a fixed order, not the first thread to fail
+        raise next(errors[k] for k in specs if k in errors)
+    # in the specs' order, never the threads' finishing order (tables, report, CSV follow it)
+    results = {k: results[k] for k in specs if k in results}
     notes = []
     for key, name in _FILES.items():
         if key not in specs:
@@ -228,7 +229,8 @@ def tuned_controllers(case1: Case1Result) -> dict[str, dict[str, Any]]:
 
     names = {"cdm-opt": "CDM-OPT", "pid": "PID", "fuzzy": "Fuzzy"}
     out = {}
-    for key, st in case1.studies.items():
+    for key in sorted(case1.studies, key=lambda k: list(names).index(k) if k in names else 3):
+        st = case1.studies[key]
         try:
             best = st.best("wca")
         except KeyError:

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -39,10 +39,13 @@ __all__ = [
     "TuningFacts",
     "UncappedSearch",
     "paper_facts",
+    "search_bounds",
 ]
 
 #: the case file of the Case 1 CDM-OPT tuning problem
 TUNING_CASE = "paper-tune-cdm-opt"
+#: the case file of each tuned controller of the report ("our tuning")
+TUNED_CASES = {"CDM-OPT": TUNING_CASE, "PID": "paper-tune-pid", "Fuzzy": "paper-tune-fuzzy"}
 
 
 @dataclass(frozen=True)
@@ -83,10 +86,10 @@ UNCAPPED_SEARCH = UncappedSearch(
     seed=2024,
     pop=20,
     iters=20,
-    hf_gain=6.51e7,
-    pole=-4.18e4,
-    J_tune=0.00243,
-    J_check=0.00881,
+    hf_gain=1.47e8,
+    pole=-4.25e4,
+    J_tune=0.000918,
+    J_check=0.0108,
     dt_tune=0.005,
     dt_check=0.001,
 )
@@ -206,6 +209,9 @@ class Facts:
     tuning : TuningFacts or None
         None when the case file is not shipped.
     uncapped : UncappedSearch
+    search_bounds : dict of str to dict of str to (float, float)
+        Per tuned controller (``CDM-OPT``, ``PID``, ``Fuzzy``, those whose case file is
+        shipped): the search range ``(lower, upper)`` of every tuned variable by name.
     """
 
     gdb_model: str
@@ -222,6 +228,7 @@ class Facts:
     case5: tuple[tuple[str, float, float, float], ...]
     tuning: TuningFacts | None
     uncapped: UncappedSearch = UNCAPPED_SEARCH
+    search_bounds: dict[str, dict[str, tuple[float, float]]] = field(default_factory=dict)
 
 
 def _sig_digits(x: float) -> int:
@@ -306,6 +313,34 @@ def tuning_facts() -> TuningFacts | None:
     )
 
 
+def search_bounds() -> dict[str, dict[str, tuple[float, float]]]:
+    """The search range of every tuned variable of each tuned controller's case file.
+
+    Returns
+    -------
+    dict
+        ``{controller label: {variable name: (lower, upper)}}`` (the names of
+        :attr:`lfckit.tuning.problem.TuningProblem.names`); controllers whose case file is not
+        shipped are absent.
+    """
+    from lfckit import load_case
+    from lfckit.examples import example_path
+    from lfckit.tuning.problem import TuningProblem
+
+    out = {}
+    for label, name in TUNED_CASES.items():
+        try:
+            path = example_path(name)
+        except ConfigError:
+            continue
+        prob = TuningProblem.from_case(load_case(path))
+        out[label] = {
+            n: (float(lo), float(hi))
+            for n, lo, hi in zip(prob.names, prob.lower, prob.upper, strict=True)
+        }
+    return out
+
+
 def _case5() -> tuple[tuple[str, float, float, float], ...]:
     data = P.paper_tables()
     t1 = data["tables"]["1"]
@@ -348,4 +383,5 @@ def paper_facts() -> Facts:
         cdm_opt=cdm_opt_facts(),
         case5=_case5(),
         tuning=tuning_facts(),
+        search_bounds=search_bounds(),
     )

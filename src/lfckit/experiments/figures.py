@@ -19,6 +19,8 @@ from lfckit.sim.scenario import load_grid
 
 __all__ = [
     "FIG9_SCALE",
+    "WIDE",
+    "ZOOM_MARGIN",
     "fig_case",
     "fig_coefficient_diagram",
     "fig_fig9",
@@ -26,6 +28,7 @@ __all__ = [
     "fig_fuzzy_surface",
     "fig_literal",
     "save_png",
+    "zoom_limits",
 ]
 
 _YLABEL = {"df1": "Δf1 (Hz)", "df2": "Δf2 (Hz)", "dptie1": "ΔPtie (pu)"}
@@ -56,6 +59,34 @@ def _label(name: str) -> str:
     return "I (paper's 'PI')" if name == "I" else name
 
 
+#: the paper's classical baselines: their swings set the y-scale of Figs. 5–8, so each signal
+#: also gets a zoomed panel without them
+WIDE = ("CDM", "I")
+#: margin of a zoomed panel's y-range, relative to the range of its curves
+ZOOM_MARGIN = 0.05
+
+
+def zoom_limits(
+    curves: Sequence[tuple[np.ndarray, np.ndarray]], t_max: float | None = None
+) -> tuple[float, float] | None:
+    """y-limits that show ``curves`` (``(t, y)`` pairs) over ``0 ≤ t ≤ t_max`` and nothing else.
+
+    The range of the curves' values, widened by :data:`ZOOM_MARGIN` of it on each side (None
+    when there is no finite value; a flat range gets a margin of ``ZOOM_MARGIN`` × its size or
+    of one unit in the last place).
+    """
+    vals = []
+    for t, y in curves:
+        m = np.isfinite(y) if t_max is None else np.isfinite(y) & (t <= t_max)
+        vals.append(y[m])
+    v = np.concatenate(vals) if vals else np.array([])
+    if v.size == 0:
+        return None
+    lo, hi = float(v.min()), float(v.max())
+    pad = ZOOM_MARGIN * (hi - lo) or ZOOM_MARGIN * max(abs(lo), abs(hi)) or 1e-12
+    return lo - pad, hi + pad
+
+
 def fig_case(
     results: Mapping[str, SimulationResult],
     scenario: Any,
@@ -63,43 +94,72 @@ def fig_case(
     title: str,
     tuned: Mapping[str, SimulationResult] | None = None,
     t_max: float | None = None,
+    wide: Sequence[str] = WIDE,
 ) -> Any:
     """Figs. 5–8: load profile(s), Δf1, Δf2 and ΔPtie of every controller.
 
-    Dashed lines are lfckit's own tuned controllers (when given).
+    Left column: every controller; right column (axes labelled ``"zoom:<signal>"``): the same
+    signal without the controllers ``wide`` (the classical baselines, whose swings flatten the
+    others), its y-limits set by the curves it shows (:func:`zoom_limits`). Dashed lines are
+    lfckit's own tuned controllers (when given).
     """
     wp, _ = load_grid(scenario, 2)
     t_load = np.arange(wp.shape[0]) * scenario.dt
     areas = [a for a in range(2) if np.any(wp[:, a] != 0)]
     sig = ["df1", "df2", "dptie1"]
     n = len(sig) + 1
-    fig = _figure(9.0, 2.2 * n)
-    axes = fig.subplots(n, 1, sharex=True)
-    ax = axes[0]
+    fig = _figure(13.0, 2.2 * n)
+    gs = fig.add_gridspec(n, 2)
+    ax = fig.add_subplot(gs[0, :])
     for a in areas:
         ax.plot(t_load, wp[:, a], lw=1.2, label=f"ΔPL{a + 1}")
     ax.set_ylabel("load ΔPL (pu)")
     ax.legend(loc="upper right", fontsize=8)
     ax.set_title(f"(a) load profile — {title}")
+    axes = [ax]
+    shown = [k for k in results if k not in wide]
+    hidden = ", ".join(_label(k) for k in results if k in wide)
     letters = "bcdefg"
-    for k, (ax, s) in enumerate(zip(axes[1:], sig, strict=True)):
+    for k, s in enumerate(sig):
+        full = fig.add_subplot(gs[k + 1, 0], sharex=ax)
+        zoom = fig.add_subplot(gs[k + 1, 1], sharex=ax, label=f"zoom:{s}")
+        curves = []
         for name, r in results.items():
             q = r.signal_names.index(s)
-            ax.plot(r.t, r.y[:, q], label=_label(name), **_STYLE.get(name, {}))
+            st = _STYLE.get(name, {})
+            full.plot(r.t, r.y[:, q], label=_label(name), **st)
+            if name in shown:
+                zoom.plot(r.t, r.y[:, q], label=_label(name), **st)
+                curves.append((r.t, r.y[:, q]))
         for name, r in (tuned or {}).items():
             q = r.signal_names.index(s)
             st = dict(_STYLE.get(name, {}))
             st["lw"] = 1.0
-            ax.plot(r.t, r.y[:, q], ls="--", label=f"{name} (lfckit-tuned)", **st)
-        ax.set_ylabel(_YLABEL[s])
-        ax.set_title(f"({letters[k]}) {_YLABEL[s].split(' ')[0]}", fontsize=9, loc="left")
-        ax.axhline(0, color="k", lw=0.5)
-    for ax in axes:
-        ax.grid(alpha=0.3)
-    axes[-1].set_xlabel("time t (s)")
+            for a in (full, zoom):
+                a.plot(r.t, r.y[:, q], ls="--", label=f"{name} (lfckit-tuned)", **st)
+            curves.append((r.t, r.y[:, q]))
+        lim = zoom_limits(curves, t_max)
+        if lim is not None:
+            zoom.set_ylim(*lim)
+        full.set_ylabel(_YLABEL[s])
+        head = _YLABEL[s].split(" ")[0]
+        full.set_title(f"({letters[k]}) {head}", fontsize=9, loc="left")
+        zoom.set_title(
+            f"({letters[k]}′) {head}, zoomed" + (f" (without {hidden})" if hidden else ""),
+            fontsize=9,
+            loc="left",
+        )
+        for a in (full, zoom):
+            a.axhline(0, color="k", lw=0.5)
+        axes += [full, zoom]
+    for a in axes:
+        a.grid(alpha=0.3)
+    for a in axes[-2:]:
+        a.set_xlabel("time t (s)")
     if t_max is not None:
-        axes[-1].set_xlim(0, t_max)
+        ax.set_xlim(0, t_max)
     axes[1].legend(loc="lower right", fontsize=7, ncol=3)
+    axes[2].legend(loc="lower right", fontsize=7, ncol=2)
     return fig
 
 

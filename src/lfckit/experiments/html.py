@@ -22,10 +22,19 @@ h1{border-bottom:2px solid #444}h2{border-bottom:1px solid #bbb;margin-top:2em}
 
 def markdown_to_html(md: str, base: Path, *, title: str = "lfckit reproduction") -> str:
     """Render Markdown to one self-contained HTML page: every ``<img src=file.png>`` becomes a
-    ``data:image/png;base64,…`` URI read from ``base / file``."""
+    ``data:image/png;base64,…`` URI read from ``base / file``; every ``##``/``###`` heading gets
+    its :func:`lfckit.experiments.markdown.slug` as ``id`` (the table of contents links)."""
     from markdown_it import MarkdownIt
 
-    body = MarkdownIt("commonmark", {"html": True}).enable("table").render(md)
+    from lfckit.experiments.markdown import slug
+
+    mdit = MarkdownIt("commonmark", {"html": True}).enable("table")
+    tokens = mdit.parse(md)
+    seen: dict[str, int] = {}
+    for i, tok in enumerate(tokens):
+        if tok.type == "heading_open" and tok.tag in ("h2", "h3"):
+            tok.attrSet("id", slug(tokens[i + 1].content, seen))
+    body = mdit.renderer.render(tokens, mdit.options, {})
 
     def embed(m: re.Match[str]) -> str:
         src = html.unescape(m.group(1))

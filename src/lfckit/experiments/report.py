@@ -16,24 +16,22 @@ from lfckit._io import atomic_write_text
 from lfckit.experiments import paper as P
 from lfckit.experiments import tables as T
 from lfckit.experiments.assumptions import assumptions
-from lfckit.experiments.case1 import FULL, QUICK, penalty_stats
-from lfckit.experiments.facts import Facts, paper_facts
 from lfckit.experiments.fuzzy_options import options_table
 from lfckit.experiments.html import markdown_to_html
+from lfckit.experiments.markdown import facts_of as _facts
+from lfckit.experiments.markdown import fig_md as _fig
+from lfckit.experiments.markdown import toc
 from lfckit.experiments.model import LITERAL_LONG, LITERAL_TAIL, Reproduction, literal_rows
 from lfckit.experiments.prose import g as _g
 from lfckit.experiments.prose import number_word, pct, per_sixty, ranges, sci, window_text
-from lfckit.experiments.runs import GROWTH, OSCILLATION_TAIL
+from lfckit.experiments.report_case1 import bounds_summary, case1_md, case1_summary
+from lfckit.experiments.runs import GROWTH, NOISE_FLOOR, OSCILLATION_TAIL, is_settled
 
 __all__ = ["NOT_REPRODUCED", "build_markdown", "write_report"]
 
 #: a Table 6 row with a cell off by more than this (relative) is "not reproduced"
 NOT_REPRODUCED = 0.02
 _TOL = f"{100 * T.TOLERANCE:g} %"
-
-
-def _facts(rep: Reproduction) -> Facts:
-    return rep.facts if rep.facts is not None else paper_facts()
 
 
 def _summary_md(rep: Reproduction) -> str:
@@ -110,41 +108,12 @@ def _summary_md(rep: Reproduction) -> str:
             + fuzzy
             + "."
         )
-    if rep.case1 is not None:
-        ours = rep.case1.table3()
-        pj = rep.case1.paper_optimum_J
-        if ours:
-            t3 = P.paper_tables()["tables"]["3"]
-            pmin = {k: P.cell_value("3", k, "min") for k in t3["rows"]}
-            printed = [P.cell_value("3", k, col) for k in t3["rows"] for col in ("min", "max")]
-            inside = min(printed) <= pj <= max(printed)
-            paper_best = min(pmin, key=lambda k: pmin[k])
-            verdict = []
-            for k, v in pmin.items():
-                m = ours.get(k, {}).get("min")
-                if m is not None:
-                    verdict.append(f"{k} {_g(m)} vs {v} ({m / v:.2f}×)")
-            better = [k for k, v in pmin.items() if ours.get(k, {}).get("min", math.inf) < v]
-            wca_best = min(ours, key=lambda k: ours[k]["min"]) if ours else ""
-            lines.append(
-                "- **Case 1 / Table 3** is *not* reproduced number by number (a stochastic "
-                "search on our reading of the tuning problem): our minima are "
-                + ", ".join(verdict)
-                + f". The paper's own CDM-OPT scores J = {_g(pj)} on our problem "
-                + (
-                    "(inside the paper's Table 3 range, so the problem is plausibly the paper's). "
-                    if inside
-                    else "(outside the paper's Table 3 range: the problem is likely not the "
-                    "paper's). "
-                )
-                + (
-                    f"Ours beat the paper's minimum for {', '.join(better)}; "
-                    if better
-                    else "None of ours beats the paper's minimum; "
-                )
-                + f"the best optimizer here is {wca_best} (paper: {paper_best})."
-                + (" **Quick mode**: a tiny budget, not a result." if rep.quick else "")
-            )
+    c1 = case1_summary(rep)
+    if c1:
+        lines.append(c1)
+    bs = bounds_summary(rep)
+    if bs:
+        lines.append(bs)
     rel = _relative_rows(rep)
     if rel:
         assumed = ranges(k for k, pc in P.paper_cases().items() if pc.assumed)
@@ -228,12 +197,16 @@ def _literal_summary(rep: Reproduction) -> str:
         return ""
     parts = []
     for r in rows:
-        osc = (
-            f"Δf1 swings ±{_g(r.get('amp_df1_200s'), 3)} Hz at {LITERAL_LONG:g} s, growing"
-            if r.get("growing_200s")
-            else f"Δf1 amplitude {_g(r.get('amp_df1_200s'), 3)} Hz at {LITERAL_LONG:g} s, "
-            "not growing"
-        )
+        amp = r.get("amp_df1_200s")
+        if is_settled(amp):
+            osc = (
+                f"Δf1 settled at {LITERAL_LONG:g} s: amplitude below the noise floor "
+                f"{sci(NOISE_FLOOR)} Hz"
+            )
+        elif r.get("growing_200s"):
+            osc = f"Δf1 swings ±{_g(amp, 3)} Hz at {LITERAL_LONG:g} s, growing"
+        else:
+            osc = f"Δf1 amplitude {_g(amp, 3)} Hz at {LITERAL_LONG:g} s, not growing"
         parts.append(
             f"{r['controller']} J {_g(r['J_IAE_literal'], 3)} vs {_g(r['J_IAE_paper'], 3)} ({osc})"
         )
@@ -245,83 +218,6 @@ def _literal_summary(rep: Reproduction) -> str:
         + f". The paper's responses (settling in {lo:g}–{hi:g} s, Table 4) cannot come from "
         "this reading."
     )
-
-
-def _case1_md(rep: Reproduction, figs: dict[str, str]) -> str:
-    out = ["## Case 1: convergence of the optimization techniques (Table 3, Fig. 4)", ""]
-    c1 = rep.case1
-    if c1 is None:
-        return ""
-    b = QUICK if rep.quick else FULL
-    optimizers = ", ".join(c1.table3()) or "—"
-    out.append(
-        f"Study: {optimizers} × {b['runs']} runs, population {b['pop']}, {b['iters']} "
-        f"iterations{' (**--quick**: a smoke-test budget)' if rep.quick else ''}; executor "
-        f"{rep.executor}; wall time {rep.timings.get('case1', math.nan):.1f} s. J of the "
-        f"paper's Table 2 CDM-OPT on the same problem: **{_g(c1.paper_optimum_J)}**."
-    )
-    out.append("")
-    if "3" in rep.cells:
-        out.append(T.table_markdown("3", rep.cells["3"]))
-        out.append("")
-        t3 = c1.table3()
-        out.append(
-            "Mean wall time per run: "
-            + ", ".join(f"{k} {v['mean_time_s']:.1f} s" for k, v in t3.items())
-            + "."
-        )
-        out.append("")
-        ps = penalty_stats(c1.studies["cdm-opt"])
-        tf = _facts(rep).tuning
-        rng = "" if tf is None else f"{sci(tf.penalty[0])} … {sci(tf.penalty[1])}: "
-        out.append(
-            "Failed candidates (CDM design impossible, gain above the cap, or closed loop "
-            f"diverging) get a finite penalty graded by how badly they fail ({rng}"
-            "later divergence and a smaller gain excess cost less), so a population with no "
-            "stable member still has a direction; a run that never finds a stable candidate "
-            "would end there and dominate max, mean and std (with a constant penalty a "
-            "population without a stable member has no direction at all). Runs ending at a "
-            "penalty / share of penalised evaluations: "
-            + ", ".join(
-                f"{k} {int(v['runs_at_penalty'])} of {int(v['runs'])} / "
-                f"{100 * v['penalized_share']:.0f} %"
-                for k, v in ps.items()
-            )
-            + ". The min column is the meaningful comparison."
-        )
-        out.append("")
-    out += _fig(figs, "fig4_convergence.png")
-    if rep.tuned_info:
-        out += [
-            "### Our tuning (best WCA run of each study)",
-            "",
-            "| controller | J (tuning problem) | run | parameters |",
-            "|---|---|---|---|",
-        ]
-        for k, v in rep.tuned_info.items():
-            params = ", ".join(f"{n} = {x:.4g}" for n, x in v["x"].items())
-            out.append(f"| {k} | {v['J']:.5g} | {v['run']} | {params} |")
-        out.append("")
-        cdm = rep.tuned_info.get("CDM-OPT")
-        if cdm is not None and cdm.get("filtered_pid"):
-            fp = cdm["filtered_pid"]
-            out.append(
-                "lfckit's CDM-OPT as a filtered PID: "
-                + "; ".join(
-                    f"area {i + 1}: Kp {f.Kp:.3g}, Ki {f.Ki:.3g}, Kd {f.Kd:.3g} s, pole "
-                    f"{f.pole:.4g} rad/s"
-                    for i, f in enumerate(fp)
-                )
-                + "."
-            )
-            out.append("")
-    return "\n".join(out)
-
-
-def _fig(figs: dict[str, str], name: str) -> list[str]:
-    if name not in figs:
-        return []
-    return [f"![{figs[name]}]({name})", "", f"*{figs[name]}*", ""]
 
 
 def _tuned_table5(rep: Reproduction) -> str:
@@ -389,8 +285,11 @@ def _literal_md(rep: Reproduction, figs: dict[str, str]) -> str:
         "(not a stationary limit cycle). The oscillation columns are measured on Δf1: "
         f"amplitude = half the peak-to-peak over the last {tail} ({t_short:g} s run) or the "
         f"last {LITERAL_TAIL:g} s ({long} run), period = time between the last two upward zero "
-        f"crossings, growing = last complete half-swing > {GROWTH:g} × the one before. The "
-        "'paper' reading J is shown beside it.",
+        f"crossings, growing = last complete half-swing > {GROWTH:g} × the one before. Below "
+        f"a noise floor of {sci(NOISE_FLOOR)} Hz the signal has settled (what is left is the "
+        "integrator's rounding noise): the amplitude reads 'settled', there is no period and "
+        "zero crossings within the floor are not counted. The 'paper' reading J is shown "
+        "beside it; every number has four significant digits.",
         "",
         "| case | controller | J IAE paper reading | J IAE literal | GRC s, both areas "
         f"(paper) | GRC s (literal) | GDB s, both areas (literal) | Δf1 ampl. last {tail} "
@@ -401,15 +300,40 @@ def _literal_md(rep: Reproduction, figs: dict[str, str]) -> str:
     for r in rows:
         out.append(
             f"| {r['case']} | {r['controller']} | {_g(r['J_IAE_paper'])} | "
-            f"{_g(r['J_IAE_literal'])} | {r['grc_s_paper']:.2f} | {r['grc_s_literal']:.2f} | "
-            f"{r['gdb_s_literal']:.2f} | {_g(r.get('amp_df1_last20s'), 3)} | "
-            f"{_g(r.get('period_df1_s'), 3)} | {_g(r.get('amp_df1_200s'), 3)} | "
-            f"{_g(r.get('period_df1_200s'), 3)} | {r.get('growing_200s', '')} | "
-            f"{r.get('half_periods_200s', '')} |"
+            f"{_g(r['J_IAE_literal'])} | {_g(r['grc_s_paper'])} | {_g(r['grc_s_literal'])} | "
+            f"{_g(r['gdb_s_literal'])} | "
+            + " | ".join(
+                _oscillation_cells(r, amp, period, growing, halves)
+                for amp, period, growing, halves in (
+                    ("amp_df1_last20s", "period_df1_s", None, None),
+                    ("amp_df1_200s", "period_df1_200s", "growing_200s", "half_periods_200s"),
+                )
+            )
+            + " |"
         )
     out.append("")
     out += _fig(figs, "fig_literal_case2.png")
     return "\n".join(out)
+
+
+def _oscillation_cells(
+    r: dict[str, object], amp: str, period: str, growing: str | None, halves: str | None
+) -> str:
+    """Amplitude, period (and growing, half-periods) cells of a literal row, 4 significant
+    digits; 'settled' below the noise floor."""
+
+    def num(v: object) -> str:
+        return _g(v) if isinstance(v, float | int) and math.isfinite(v) else "—"
+
+    a = r.get(amp)
+    settled = is_settled(a) if isinstance(a, float | int) else False
+    cells = ["settled" if settled else num(a), "—" if settled else num(r.get(period))]
+    if growing is not None:
+        cells.append("settled" if settled else str(r.get(growing, "")))
+    if halves is not None:
+        h = str(r.get(halves) or "")
+        cells.append(";".join(_g(float(v)) for v in h.split(";")) if h else "")
+    return " | ".join(cells)
 
 
 def _misprints_md() -> str:
@@ -560,18 +484,18 @@ def _timing_md(rep: Reproduction) -> str:
 
 
 def build_markdown(rep: Reproduction) -> str:
-    """The whole report as Markdown (figures referenced by file name)."""
+    """The whole report as Markdown (figures referenced by file name), a table of contents of
+    its sections first."""
     figs = rep.figures
-    parts = [
+    head = [
         "# lfckit reproduction of Heidary & Rastegar (CDM-OPT load frequency control)",
         "",
         "Paper: " + P.paper_tables()["source"] + ".",
         "",
-        _summary_md(rep),
-        "",
     ]
+    parts = [_summary_md(rep), ""]
     if rep.case1 is not None:
-        parts += [_case1_md(rep, figs), ""]
+        parts += [case1_md(rep, figs), ""]
     parts += [_cases_md(rep, figs), "", _cdm_md(rep, figs), ""]
     if rep.fuzzy_options:
         parts += [_fuzzy_options_md(rep), ""]
@@ -589,7 +513,8 @@ def build_markdown(rep: Reproduction) -> str:
     ]
     parts += [f"- **{k}**: {v}" for k, v in assumptions(rep)]
     parts += ["", _timing_md(rep), ""]
-    return "\n".join(parts)
+    body = "\n".join(parts)
+    return "\n".join([*head, toc(body), "", body])
 
 
 def write_report(rep: Reproduction) -> None:

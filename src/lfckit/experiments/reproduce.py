@@ -25,6 +25,7 @@ import sys
 import threading
 import time
 import traceback
+import warnings
 from collections.abc import Callable, Iterator, Sequence
 from datetime import UTC, datetime
 from pathlib import Path
@@ -212,7 +213,7 @@ def _run_all(
             done[key] = p.done
             for k, v in p.best.items():
                 bests[key if key != "cdm-opt" else f"cdm-opt/{k}"] = f"{v:.4g}"
-            best = ", ".join(f"{k} {v}" for k, v in bests.items())
+            best = ", ".join(f"{k} {v}" for k, v in sorted(bests.items()))
             prog.set("case1", sum(done.values()), f"Case 1 best J: {best}")
 
         executor = make_executor(workers, scheduler)
@@ -269,17 +270,14 @@ def _run_all(
                         long_case, P.literal_system(), ctrls, reading="literal"
                     )
             prog.advance("main", "literal reading simulated")
+        if thread is not None:
+            while thread.is_alive():
+                thread.join(0.2)
     except BaseException:
-        if thread is not None:  # stop the Case 1 workers at once, then let the thread end
-            from lfckit.studies.executors import terminate_executor
-
-            with contextlib.suppress(Exception):
-                terminate_executor(executor)
-            thread.join(30.0)
+        if thread is not None:
+            _stop_case1(executor, thread)
         raise
     if thread is not None:
-        while thread.is_alive():
-            thread.join(0.2)
         with contextlib.suppress(Exception):
             executor.shutdown(wait=True)
     if thread is not None:
@@ -311,6 +309,23 @@ def _run_all(
     with _timed(rep, "report"):
         R.write_report(rep)
     prog.advance("main", "report written")
+
+
+def _stop_case1(executor: Any, thread: threading.Thread) -> None:
+    """Stop the Case 1 workers at once (Ctrl-C, an error) and let the study threads end.
+
+    Finished runs are already saved; the runs in flight are lost and their studies marked
+    ``INCOMPLETE`` (a ``--resume`` reruns them). Their "runs failed" warnings are silenced:
+    the caller reports the interruption in one line.
+    """
+    from lfckit.studies.executors import terminate_executor
+    from lfckit.studies.store import StudyWarning
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", StudyWarning)
+        with contextlib.suppress(Exception):
+            terminate_executor(executor)
+        thread.join(5.0)
 
 
 def _tuned_results(rep: Reproduction, c: int, *, sane: bool = False) -> dict[str, Any] | None:
@@ -364,8 +379,8 @@ def _channel_csv(rep: Reproduction) -> None:
         for ch, s in r.channel_activity().items():
             lines.append(f"{reading},{case},{ctrl},{scen},{ch},{s:.3f}")
 
-    for group in (rep.paper, rep.literal, rep.tuned):
-        for c, cr in group.items():
+    for group in (rep.paper, rep.literal, rep.tuned):  # a fixed order, whatever ran first
+        for c, cr in sorted(group.items()):
             for name, r in cr.results.items():
                 add(cr.reading, str(c), name, "case", r)
     if rep.literal_long is not None:
@@ -479,7 +494,8 @@ def _figures(rep: Reproduction) -> None:
             ),
             f"Fig. {numbers[c]} — Case {c} ({pcases[c].title}): load profile, Δf1, Δf2, "
             f"ΔPtie for the {prose.number_word(len(cr.results))} paper controllers (solid) and "
-            "lfckit-tuned ones (dashed).",
+            "lfckit-tuned ones (dashed); right: the same signals zoomed, without "
+            f"{' and '.join(F.WIDE)}, whose swings set the scale on the left.",
         )
     if rep.sens is not None:
         c6 = pcases[6]

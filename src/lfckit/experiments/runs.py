@@ -25,10 +25,12 @@ from lfckit.system import System
 
 __all__ = [
     "GROWTH",
+    "NOISE_FLOOR",
     "OSCILLATION_TAIL",
     "CaseRuns",
     "Oscillation",
     "SensitivityRuns",
+    "is_settled",
     "oscillation_metrics",
     "run_case",
     "run_grid",
@@ -39,6 +41,10 @@ __all__ = [
 OSCILLATION_TAIL = 20.0
 #: a half-swing larger than GROWTH × the one before counts as a growing oscillation
 GROWTH = 1.05
+#: a signal whose amplitude over the tail is below NOISE_FLOOR (signal units: Hz for Δf) has
+#: settled: what is left is the rounding noise of the integrator, with no amplitude, period or
+#: growth to report; zero crossings between samples both within the floor are not counted
+NOISE_FLOOR = 1e-9
 
 
 def run_grid(
@@ -172,6 +178,12 @@ class Oscillation:
     growing : bool
         The last complete half-swing (between two zero crossings) is larger than
         :data:`GROWTH` × the one before.
+    tail : float, s
+    settled : bool
+        ``amplitude`` is below the noise floor (:data:`NOISE_FLOOR`): ``period`` and
+        ``frequency`` are ``nan`` and ``growing`` is False.
+    floor : float
+        The noise floor used (signal units).
     """
 
     amplitude: float
@@ -182,6 +194,8 @@ class Oscillation:
     crossings: int
     growing: bool
     tail: float
+    settled: bool = False
+    floor: float = NOISE_FLOOR
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -190,10 +204,39 @@ class Oscillation:
         }
 
 
+def is_settled(amplitude: float | None, floor: float = NOISE_FLOOR) -> bool:
+    """``amplitude`` (signal units) is below the noise floor ``floor``: the signal has settled.
+
+    Examples
+    --------
+    >>> is_settled(3.17e-16), is_settled(0.0179), is_settled(None)
+    (True, False, False)
+    """
+    return amplitude is not None and math.isfinite(amplitude) and amplitude < floor
+
+
 def oscillation_metrics(
-    t: np.ndarray, y: np.ndarray, *, t_from: float = 1.0, tail: float = OSCILLATION_TAIL
+    t: np.ndarray,
+    y: np.ndarray,
+    *,
+    t_from: float = 1.0,
+    tail: float = OSCILLATION_TAIL,
+    floor: float = NOISE_FLOOR,
 ) -> Oscillation:
-    """Amplitude, period and growth of the oscillation of ``y`` (see :class:`Oscillation`)."""
+    """Amplitude, period and growth of the oscillation of ``y`` (see :class:`Oscillation`).
+
+    Parameters
+    ----------
+    t, y : ndarray
+        Time (s) and the signal.
+    t_from : float, s
+        Zero crossings are counted after this time (the disturbance).
+    tail : float, s
+        The amplitude is measured over the last ``tail`` seconds.
+    floor : float
+        Noise floor (signal units): below it the signal counts as settled, and a zero crossing
+        between two samples that are both within it is noise, not a swing.
+    """
     t = np.asarray(t, dtype=float)
     y = np.asarray(y, dtype=float)
     m_tail = t >= t[-1] - tail
@@ -203,7 +246,8 @@ def oscillation_metrics(
     after = t > t_from + 1e-9
     ta, ya = t[after], y[after]
     s = np.sign(ya)
-    idx = np.nonzero((s[:-1] != 0) & (s[1:] != s[:-1]))[0]
+    above = np.abs(ya) > floor
+    idx = np.nonzero((s[:-1] != 0) & (s[1:] != s[:-1]) & (above[:-1] | above[1:]))[0]
     # linear interpolation of the crossing time
     tc = ta[idx] - ya[idx] * (ta[idx + 1] - ta[idx]) / (ya[idx + 1] - ya[idx])
     up = tc[ya[idx + 1] > ya[idx]]
@@ -215,6 +259,9 @@ def oscillation_metrics(
         if np.any((ta >= a) & (ta < b))
     ]
     growing = len(swings) >= 2 and swings[-1] > GROWTH * swings[-2]
+    settled = is_settled(amp, floor)
+    if settled:
+        period, growing = math.nan, False
     return Oscillation(
         amp,
         peak,
@@ -224,4 +271,6 @@ def oscillation_metrics(
         int(tc.size),
         bool(growing),
         float(tail),
+        settled,
+        float(floor),
     )

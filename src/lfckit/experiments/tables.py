@@ -30,6 +30,7 @@ from lfckit.experiments.prose import pct, power_of_ten, ranges, window_text
 from lfckit.sim import SimulationResult
 
 __all__ = [
+    "DIGITS",
     "LEGEND",
     "TOLERANCE",
     "Cell",
@@ -287,13 +288,23 @@ def summarize(cells: Sequence[Cell]) -> dict[str, Any]:
     }
 
 
+#: significant digits of every number of a compared table (values, paper's values, ratios)
+DIGITS = 4
+
+
 def fmt(v: float | None, scale: float = 1.0) -> str:
-    """A number in the paper's column units (``v / scale``), 4 significant digits."""
+    """A number in the paper's column units (``v / scale``), :data:`DIGITS` significant digits.
+
+    Examples
+    --------
+    >>> fmt(0.0002914), fmt(1.0004), fmt(24436.997)
+    ('0.0002914', '1', '2.444e+04')
+    """
     if v is None:
         return "—"
     if math.isinf(v):
         return "not settled" if v > 0 else "-inf"
-    return f"{v / scale:.4g}"
+    return f"{v / scale:.{DIGITS}g}"
 
 
 _FIELDS = (
@@ -335,11 +346,12 @@ _MARK = {"dev": "**", "misprint": "", "candidate": "", "ok": "", "n/a": ""}
 
 
 def cell_text(c: Cell, *, tuned: bool = False) -> str:
-    """Markdown text of a cell: ``ours / paper (ratio)``; bold when it deviates by more than
-    1 %, ``†`` for a listed misprint, ``‡`` for an automatic misprint candidate."""
+    """Markdown text of a cell: ``ours / paper (ratio)``, every number with :data:`DIGITS`
+    significant digits (:func:`fmt`); bold when it deviates by more than 1 %, ``†`` for a
+    listed misprint, ``‡`` for an automatic misprint candidate."""
     ours = fmt(c.ours, c.scale)
     paper = c.printed if c.paper is None or math.isinf(c.paper) else fmt(c.paper, c.scale)
-    ratio = "" if c.ratio is None else f" ({c.ratio:.3f})"
+    ratio = "" if c.ratio is None else f" ({fmt(c.ratio)})"
     text = f"{ours} / {paper}{ratio}"
     if c.status == "dev":
         text = f"**{text}**"
@@ -384,7 +396,8 @@ def table4_col_label(col: str) -> str:
 
 
 LEGEND = (
-    "Cells: `lfckit / paper (ratio)` in the paper's column units; **bold** = deviates "
+    f"Cells: `lfckit / paper (ratio)` in the paper's column units, {DIGITS} significant "
+    "digits; **bold** = deviates "
     f"by more than {100 * TOLERANCE:g} %; † = listed misprint (likely intended value in brackets; "
     "not counted); ‡ = automatic misprint candidate (off by a power of ten or a sign while "
     "the row agrees; not counted)."

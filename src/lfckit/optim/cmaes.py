@@ -49,7 +49,8 @@ class CMAES(Optimizer):
 
     name = "cmaes"
     defaults = MappingProxyType({"sigma0": 0.3, "x0": None})
-    min_pop_size = 2
+    #: cma needs at least 3 (its tell refuses 2 without mirrors)
+    min_pop_size = 3
 
     def _check_options(self, options: dict[str, Any]) -> dict[str, Any]:
         options["sigma0"] = check_real("options.sigma0", options["sigma0"], low=0.0, low_open=True)

@@ -11,14 +11,21 @@ either is a :class:`LoadSeries` with negated values.
 
 from __future__ import annotations
 
-import csv
 import math
 from pathlib import Path
 from typing import Annotated, Literal, Self
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    field_validator,
+    model_validator,
+)
 
+from lfckit.config import limits
 from lfckit.config.address import (
     Address,
     check_area,
@@ -26,7 +33,18 @@ from lfckit.config.address import (
     split_address,
     system_names,
 )
+from lfckit.config.errors import FieldError
+from lfckit.config.types import (
+    AreaIndex,
+    Fraction,
+    NonNegInt,
+    NonNegReal,
+    PositiveReal,
+    Real,
+    reject_text_and_bool,
+)
 from lfckit.errors import ConfigError
+from lfckit.sim.series_csv import read_series_csv
 
 __all__ = [
     "LoadRandom",
@@ -43,10 +61,11 @@ __all__ = [
 ]
 
 _FROZEN = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, validate_default=True)
-Finite = Annotated[float, Field(allow_inf_nan=False)]
-NonNeg = Annotated[float, Field(ge=0, allow_inf_nan=False)]
-Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
-AreaNo = Annotated[int, Field(ge=1)]
+# the strict numeric types of lfckit.config.types: no string, no boolean
+Finite = Real
+NonNeg = NonNegReal
+Positive = PositiveReal
+AreaNo = AreaIndex
 
 
 class LoadStep(BaseModel):
@@ -69,7 +88,22 @@ class LoadStep(BaseModel):
     at: NonNeg = 0.0
 
 
-class LoadSine(BaseModel):
+class _Window(BaseModel):
+    """A load active for ``at <= t < until``: ``until``, when given, must come after ``at``."""
+
+    @model_validator(mode="after")
+    def _check_until(self) -> Self:
+        at, until = getattr(self, "at", 0.0), getattr(self, "until", None)
+        if until is not None and until <= at:
+            raise FieldError(
+                "until",
+                f"until = {until:g} s is not after at = {at:g} s, so the load would never act; "
+                "omit 'until' to keep it on to the end of the run",
+            )
+        return self
+
+
+class LoadSine(_Window):
     """A sinusoidal load ``offset + amplitude·sin(2π f (t − at) + phase)`` for at ≤ t < until.
 
     Parameters
@@ -79,7 +113,7 @@ class LoadSine(BaseModel):
     phase : float, rad
     offset : float, pu
     at, until : float, s
-        Active window (``until`` default: the horizon).
+        Active window (``until`` default: the horizon; when given, after ``at``).
     """
 
     model_config = _FROZEN
@@ -93,7 +127,7 @@ class LoadSine(BaseModel):
     until: Positive | None = None
 
 
-class LoadRandom(BaseModel):
+class LoadRandom(_Window):
     """Uniformly distributed random load, piecewise constant.
 
     Every ``hold`` seconds from ``at`` a new value is drawn from U(low, high) with a generator
@@ -106,6 +140,8 @@ class LoadRandom(BaseModel):
         Hold time of each value.
     seed : int
     at, until : float, s
+        Active window ``[at, until)`` (``until`` default: the horizon; when given, after
+        ``at``).
     """
 
     model_config = _FROZEN
@@ -114,7 +150,7 @@ class LoadRandom(BaseModel):
     low: Finite
     high: Finite
     hold: Positive
-    seed: Annotated[int, Field(ge=0)] = 0
+    seed: NonNegInt = 0
     at: NonNeg = 0.0
     until: Positive | None = None
 
@@ -153,41 +189,23 @@ class LoadSeries(BaseModel):
                 raise ValueError("'t' must be non-decreasing")
         return self
 
-    def data(self, base_dir: Path | None) -> tuple[np.ndarray, np.ndarray]:
-        """The (t, value) arrays of the series."""
+    def data(
+        self, base_dir: Path | None, *, field: str | None = None, source: str | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The (t, value) arrays of the series.
+
+        ``field`` and ``source`` (the load's address and the case file) go into the errors of
+        :func:`read_series_csv`.
+        """
         if self.t is not None:
             return np.asarray(self.t, float), np.asarray(self.values, float)
         path = Path(self.file)  # type: ignore[arg-type]
         if not path.is_absolute() and base_dir is not None:
             path = base_dir / path
-        return read_series_csv(path)
+        return read_series_csv(path, field=field, source=source)
 
 
-def read_series_csv(path: Path) -> tuple[np.ndarray, np.ndarray]:
-    """Read a two-column CSV (time s, value pu) with a header row."""
-    try:
-        with open(path, newline="", encoding="utf-8") as fh:
-            rows = list(csv.reader(fh))
-    except FileNotFoundError:
-        raise ConfigError("file not found", field="scenario.loads.file", source=str(path)) from None
-    except IsADirectoryError:
-        raise ConfigError("is a directory, not a CSV file", source=str(path)) from None
-    except UnicodeDecodeError:
-        raise ConfigError("not UTF-8 text", source=str(path)) from None
-    if len(rows) < 2:
-        raise ConfigError("needs a header row and at least one data row", source=str(path))
-    try:
-        data = np.array([[float(c) for c in r[:2]] for r in rows[1:] if r], dtype=float)
-    except (ValueError, IndexError):
-        raise ConfigError("rows must hold two numbers: time, value", source=str(path)) from None
-    if data.ndim != 2 or data.shape[1] != 2 or not np.isfinite(data).all():
-        raise ConfigError("rows must hold two finite numbers: time, value", source=str(path))
-    if np.any(np.diff(data[:, 0]) < 0):
-        raise ConfigError("time column must be non-decreasing", source=str(path))
-    return data[:, 0], data[:, 1]
-
-
-class WindPower(BaseModel):
+class WindPower(_Window):
     r"""Wind-farm power injection (a negative load), seeded and reproducible.
 
     .. math::
@@ -227,6 +245,8 @@ class WindPower(BaseModel):
         Clip the injection to [0, p_max].
     seed : int
     at, until : float, s
+        Active window ``[at, until)`` (``until`` default: the horizon; when given, after
+        ``at``).
     """
 
     model_config = _FROZEN
@@ -240,12 +260,12 @@ class WindPower(BaseModel):
     gust_duration: Positive = 10.0
     sample: Positive = 0.1
     p_max: Positive | None = None
-    seed: Annotated[int, Field(ge=0)] = 0
+    seed: NonNegInt = 0
     at: NonNeg = 0.0
     until: Positive | None = None
 
 
-class SolarPower(BaseModel):
+class SolarPower(_Window):
     r"""Photovoltaic power injection (a negative load) with cloud transients, seeded.
 
     .. math::
@@ -275,6 +295,8 @@ class SolarPower(BaseModel):
         1: inject only the deviation from clear sky (no initial step).
     seed : int
     at, until : float, s
+        Active window ``[at, until)`` (``until`` default: the horizon; when given, after
+        ``at``).
     """
 
     model_config = _FROZEN
@@ -282,13 +304,13 @@ class SolarPower(BaseModel):
     area: AreaNo
     level: NonNeg
     cloud_rate: NonNeg = 0.05
-    depth_min: Annotated[float, Field(ge=0, le=1)] = 0.3
-    depth_max: Annotated[float, Field(ge=0, le=1)] = 0.8
+    depth_min: Fraction = 0.3
+    depth_max: Fraction = 0.8
     duration_min: Positive = 5.0
     duration_max: Positive = 30.0
     edge: Positive = 2.0
-    offset: Literal[0, 1] = 1
-    seed: Annotated[int, Field(ge=0)] = 0
+    offset: Annotated[Literal[0, 1], BeforeValidator(reject_text_and_bool)] = 1
+    seed: NonNegInt = 0
     at: NonNeg = 0.0
     until: Positive | None = None
 
@@ -318,15 +340,18 @@ def renewable_profile(spec: WindPower | SolarPower, t: np.ndarray, t_end: float)
     rng = np.random.default_rng(spec.seed)
     tau = t - spec.at
     if isinstance(spec, WindPower):
-        if span / spec.sample > 2_000_000:
+        if span / spec.sample > limits.MAX_PROFILE_SAMPLES:
             raise ConfigError(
-                f"sample = {spec.sample:g} s gives more than 2e6 noise samples "
-                f"over {span:g} s; use a larger sample time",
+                f"sample = {spec.sample:g} s gives more than {limits.MAX_PROFILE_SAMPLES:.0e} "
+                f"noise samples over {span:g} s (lfckit.config.limits.MAX_PROFILE_SAMPLES); "
+                "use a larger sample time",
                 field="scenario.loads.sample",
             )
-        if spec.gust_rate * span > 10_000:
+        if spec.gust_rate * span > limits.MAX_PROFILE_EVENTS:
             raise ConfigError(
-                f"gust_rate = {spec.gust_rate:g} /s gives more than 10,000 gusts",
+                f"gust_rate = {spec.gust_rate:g} /s gives more than "
+                f"{limits.MAX_PROFILE_EVENTS:,} gusts over {span:g} s "
+                "(lfckit.config.limits.MAX_PROFILE_EVENTS)",
                 field="scenario.loads.gust_rate",
             )
         n_s = math.ceil(span / spec.sample) + 2
@@ -346,9 +371,11 @@ def renewable_profile(spec: WindPower | SolarPower, t: np.ndarray, t_end: float)
         if spec.p_max is not None:
             p = np.clip(p, 0.0, spec.p_max)
     else:
-        if spec.cloud_rate * span > 10_000:
+        if spec.cloud_rate * span > limits.MAX_PROFILE_EVENTS:
             raise ConfigError(
-                f"cloud_rate = {spec.cloud_rate:g} /s gives more than 10,000 clouds",
+                f"cloud_rate = {spec.cloud_rate:g} /s gives more than "
+                f"{limits.MAX_PROFILE_EVENTS:,} clouds over {span:g} s "
+                "(lfckit.config.limits.MAX_PROFILE_EVENTS)",
                 field="scenario.loads.cloud_rate",
             )
         n_c = int(rng.poisson(spec.cloud_rate * span)) if spec.cloud_rate > 0 else 0
@@ -487,7 +514,8 @@ class Scenario(BaseModel):
     dt : float, s
         Fixed integration step (default 2 ms; ``t_end/dt`` must be a whole number).
     loads : list
-        Load profiles (step, sine, random, series).
+        Load profiles (step, sine, random, series, wind, pv); a load with a start time ``at``
+        must start before ``t_end`` (else it could never act: an error).
     changes : list of ParameterChange
         Parameter changes applied to the system for this scenario.
     """
@@ -503,6 +531,12 @@ class Scenario(BaseModel):
         n = self.t_end / self.dt
         if not math.isfinite(n) or n > 1e12:
             raise ValueError(f"t_end/dt = {n:.3g} steps is not a sane horizon; use a larger dt")
+        if n < 1 - 1e-6:
+            raise FieldError(
+                "t_end",
+                f"t_end = {self.t_end:g} s is shorter than one step dt = {self.dt:g} s; "
+                "use a longer t_end or a smaller dt",
+            )
         if abs(n - round(n)) > 1e-6 * max(1.0, n):
             raise ValueError(
                 f"t_end ({self.t_end}) must be a whole multiple of dt ({self.dt}); "
@@ -510,6 +544,14 @@ class Scenario(BaseModel):
             )
         if self.dt > 0.05:
             raise ValueError(f"dt = {self.dt} s is too large for LFC dynamics; use dt <= 0.05 s")
+        for k, ld in enumerate(self.loads):
+            at = getattr(ld, "at", None)
+            if at is not None and at >= self.t_end:
+                raise FieldError(
+                    ("loads", k, "at"),
+                    f"the load starts at {at:g} s, not before t_end = {self.t_end:g} s, so it "
+                    "would never act; move 'at' or lengthen t_end",
+                )
         return self
 
     @property
@@ -573,7 +615,7 @@ def load_grid(
             wp[:, col] -= renewable_profile(ld, t + eps, scenario.t_end)
             wm[:, col] -= renewable_profile(ld, t - eps, scenario.t_end)
         elif isinstance(ld, LoadSeries):
-            ts, vs = ld.data(base_dir)
+            ts, vs = ld.data(base_dir, field=f"scenario.loads[{k + 1}].file")
             if ld.interpolation == "linear":
                 val = np.interp(t, ts, vs)
                 wp[:, col] += val

@@ -6,30 +6,28 @@ import math
 import os
 import time
 from collections.abc import Mapping, Sequence
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from lfckit.config import limits
 from lfckit.config.address import set_system
 from lfckit.errors import ConfigError, SimulationError
 from lfckit.sim.assemble import assemble, structure_key
 from lfckit.sim.channels import CHANNEL_NAMES, KINDS, slope_table
+from lfckit.sim.chunks import compile_notice, run_chunks
 from lfckit.sim.kernel import OUTPUT_FIELDS, etd2_batch
 from lfckit.sim.plan import coupling_strength, make_plan, partition_core, state_blocks
 from lfckit.sim.result import SimulationResult
 from lfckit.sim.scenario import Scenario, load_grid
+from lfckit.sim.verdict import judge_batch, tail_windows
 from lfckit.system.spec import System
 
 __all__ = ["Member", "apply_changes", "simulate_members"]
 
-#: largest number of stored trajectory samples × signals × members accepted (about 1.6 GB)
-MAX_STORE_VALUES = 200_000_000
-#: largest number of time steps of one simulation (a day at 5 ms is 17 million)
-MAX_STEPS = 20_000_000
-#: largest number of member-steps of one call (about an hour of kernel time)
-MAX_MEMBER_STEPS = 5_000_000_000
+# the step and memory limits (MAX_STEPS, MAX_MEMBER_STEPS, MAX_STORE_VALUES) are in
+# lfckit.config.limits, read at call time
 #: "auto" partitioning (block-diagonal exact part) from this many areas and states, when the
 #: inter-area coupling is weak on the step scale (:func:`lfckit.sim.plan.coupling_strength`
 #: at most PARTITION_MAX_COUPLING)
@@ -163,17 +161,17 @@ def simulate_members(
         slope_table(slopes)  # unknown kind names are errors here, before any work
     total = 0
     for mb in members:
-        n = mb.scenario.n_steps
-        if n > MAX_STEPS:
-            raise SimulationError(
-                f"t_end/dt = {mb.scenario.t_end:g}/{mb.scenario.dt:g} needs {n} steps (more than "
-                f"{MAX_STEPS}); use a larger dt or a shorter t_end"
-            )
-        total += n
-    if total > MAX_MEMBER_STEPS:
+        why = limits.steps_problem(mb.scenario.t_end, mb.scenario.dt)
+        if why is not None:
+            where = f"{mb.label}: " if mb.label else ""
+            raise SimulationError(f"{where}scenario.t_end, scenario.dt: {why}")
+        total += mb.scenario.n_steps
+    if total > limits.MAX_MEMBER_STEPS:
         raise SimulationError(
-            f"{len(members)} simulations need {total:.3g} steps in all (more than "
-            f"{MAX_MEMBER_STEPS:.0e}); use a larger dt, shorter horizons or fewer members"
+            f"{len(members)} simulations need {total:.3g} steps in all, more than the limit of "
+            f"{limits.MAX_MEMBER_STEPS:.0e} (lfckit.config.limits.MAX_MEMBER_STEPS); use a "
+            "larger scenario.dt, shorter scenario.t_end or fewer members (sweep rows, tuning "
+            "scenarios)"
         )
     groups: dict[tuple, _Batch] = {}
     systems = []
@@ -266,13 +264,17 @@ def _run_batch(
     if decimate is None:
         decimate = max(1, round(0.01 / dt))
     n_store = n_steps // decimate + 1 if store else 0
-    if n_store * ny * m > MAX_STORE_VALUES:
+    if n_store * ny * m > limits.MAX_STORE_VALUES:
         raise SimulationError(
             f"storing {n_store} samples × {ny} signals × {m} members needs "
-            f"{n_store * ny * m * 8 / 1e9:.1f} GB; use a larger 'decimate', a larger dt, "
-            "or store=False"
+            f"{n_store * ny * m * 8 / 1e9:.1f} GB (limit lfckit.config.limits.MAX_STORE_VALUES); "
+            "use a larger 'decimate' ([metrics] decimate), a larger scenario.dt, or store=False"
         )
     nwin = len(windows)
+    # two hidden tail windows after the user's, for the verdict (lfckit.sim.verdict)
+    tails = tail_windows(n_steps)
+    win_k0 = np.concatenate([win_k0, np.array([a for a, _ in tails], dtype=np.int64)])
+    win_k1 = np.concatenate([win_k1, np.array([b for _, b in tails], dtype=np.int64)])
     nv = core.ch_kind.shape[0]
     # large multi-area systems: block-diagonal exact part, inter-area coupling explicit
     blocks = state_blocks(core)
@@ -308,18 +310,16 @@ def _run_batch(
                 store_every=decimate if store else 0,
                 xmax=xmax,
             )
+            compile_notice(etd2_batch, args)
             etd2_batch(args)
             return args
 
         # Members are integrated in chunks of at most CHUNK: each chunk's matrices and states
         # stay in the L1/L2 cache for the whole time loop, and its member loops vectorise.
-        # Chunks run on `threads` threads (the kernel releases the GIL).
+        # Chunks run on `threads` threads (the kernel releases the GIL), always off the
+        # caller's thread, so Ctrl-C interrupts a long horizon at once (lfckit.sim.chunks).
         chunks = [members_idx[c0 : c0 + CHUNK] for c0 in range(0, len(members_idx), CHUNK)]
-        if threads > 1 and len(chunks) > 1:
-            with ThreadPoolExecutor(max_workers=threads) as pool:
-                done = list(pool.map(one, chunks))
-        else:
-            done = [one(sel) for sel in chunks]
+        done = run_chunks(one, chunks, threads)
         out = {
             key: np.concatenate([getattr(a, key) for a in done], axis=-1) for key in OUTPUT_FIELDS
         }
@@ -346,17 +346,28 @@ def _run_batch(
     t_store = np.arange(n_store) * dt * decimate
     win = [(win_k0[w] * dt, win_k1[w] * dt) for w in range(nwin)]
     ch_names = tuple(f"{n} ({CHANNEL_NAMES[int(k)]})" for n, k in zip(core.ch_names, core.ch_kind))
+    div = [float(t) if np.isfinite(t) else None for t in t_div]
+    verdicts = judge_batch(
+        core,
+        [mb.scenario for mb in members],
+        names=names,
+        band=band,
+        t_end=t_end,
+        diverged_at=div,
+        tail_max=ymax[nwin:] if tails else None,
+        tail_min=ymin[nwin:] if tails else None,
+    )
     out = []
     for k, mb in enumerate(members):
         out.append(
             SimulationResult(
                 signal_names=names,
                 windows=tuple(win),
-                integrals=integ[:, :, :, k].copy(),
-                peak_max=ymax[:, :, k].copy(),
-                peak_min=ymin[:, :, k].copy(),
-                t_last_outside=t_last[:, :, k].copy(),
-                final=yfin[:, :, k].copy(),
+                integrals=integ[:nwin, :, :, k].copy(),
+                peak_max=ymax[:nwin, :, k].copy(),
+                peak_min=ymin[:nwin, :, k].copy(),
+                t_last_outside=t_last[:nwin, :, k].copy(),
+                final=yfin[:nwin, :, k].copy(),
                 settling_band=band.copy(),
                 disturbance_time=mb.scenario.disturbance_time,
                 t=t_store,
@@ -369,6 +380,9 @@ def _run_batch(
                 t_end=t_end,
                 label=mb.label,
                 wall_time=elapsed / m,
+                status=verdicts[k].status,
+                verdict=verdicts[k].text,
+                growth_rate=verdicts[k].growth_rate,
             )
         )
     return out

@@ -119,7 +119,28 @@ def _init_worker(env: dict[str, str], ignore_sigint: bool) -> None:
         # A terminal Ctrl-C goes to the whole process group. The parent decides what happens
         # (stop submitting, let running runs finish); a worker must not die mid-run.
         signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if hasattr(signal, "pthread_sigmask"):  # blocked while the worker started (_sigint_blocked)
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
     pin_threads(env)
+
+
+@contextlib.contextmanager
+def _sigint_blocked() -> Iterator[None]:
+    """Block SIGINT in this thread while a block runs (POSIX; elsewhere a no-op).
+
+    A worker spawned in the block inherits the mask, so a Ctrl-C that reaches it while it is
+    still importing (before :func:`_init_worker` ignores SIGINT) stays pending and is then
+    discarded, instead of printing a ``KeyboardInterrupt`` traceback from the worker. A Ctrl-C
+    meant for this process is delivered when the block ends.
+    """
+    if not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 _ENV_LOCK = threading.Lock()
@@ -255,7 +276,7 @@ class ProcessPool(cf.ProcessPoolExecutor):
 
     def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> cf.Future[Any]:
         """Submit ``fn(*args, **kwargs)``; workers started by this call get :data:`THREAD_ENV`."""
-        with _environ_patched(THREAD_ENV):
+        with _environ_patched(THREAD_ENV), _sigint_blocked():
             return super().submit(fn, *args, **kwargs)
 
     @property
@@ -270,8 +291,10 @@ class ProcessPool(cf.ProcessPoolExecutor):
 
     def terminate(self) -> None:
         """Stop now: cancel queued tasks and terminate the worker processes."""
-        # shutdown() forgets the processes, so take them first
+        # shutdown() forgets the processes and work items, so take them first
         processes = list((getattr(self, "_processes", None) or {}).values())
+        items = list((getattr(self, "_pending_work_items", None) or {}).values())
+        manager = getattr(self, "_executor_manager_thread", None)
         self.shutdown(wait=False, cancel_futures=True)
         for proc in processes:
             with contextlib.suppress(Exception):
@@ -282,6 +305,27 @@ class ProcessPool(cf.ProcessPoolExecutor):
                     if proc.is_alive():
                         proc.kill()
             _reaped(processes, 5.0)
+        # A future cancelled by shutdown(cancel_futures=True) wakes no cf.wait() until the
+        # pool's manager thread notifies it, which after shutdown(wait=False) it may never do;
+        # a runner waiting on it then hangs (seen as a 30-s freeze on Ctrl-C of `lfckit
+        # reproduce`). Notify every cancelled future and fail every one still open.
+        from concurrent.futures.process import BrokenProcessPool
+
+        if manager is not None:  # first let it fail what it will (no double set_exception)
+            with contextlib.suppress(Exception):
+                manager.join(2.0)
+            if manager.is_alive():
+                return
+        for item in items:
+            fut = getattr(item, "future", None)
+            if fut is None:
+                continue
+            if fut.cancelled():
+                with contextlib.suppress(RuntimeError):
+                    fut.set_running_or_notify_cancel()
+            elif not fut.done():
+                with contextlib.suppress(cf.InvalidStateError):
+                    fut.set_exception(BrokenProcessPool("the pool was terminated"))
 
 
 class DaskExecutor(cf.Executor):

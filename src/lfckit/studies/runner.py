@@ -162,8 +162,33 @@ def run_study(
     and lost. Finished run files are never touched; resume with ``resume=True``.
 
     A run that raises is recorded in ``failures`` (and ``INCOMPLETE``), the others go on; a
-    resume reruns it.
+    resume reruns it. A write that fails (full disk, read-only folder) ends the study with a
+    :class:`~lfckit.errors.ConfigError`; the folder keeps ``INCOMPLETE`` and its finished
+    run files, so it can be resumed.
     """
+    try:
+        return _run_study(spec, run_fn, out_dir, executor, resume, progress, extra_hash)
+    except OSError as exc:
+        from lfckit.errors import ConfigError
+
+        out = Path(out_dir)
+        kept = " (left resumable: INCOMPLETE)" if (out / "INCOMPLETE").exists() else ""
+        raise ConfigError(
+            f"cannot write to the study folder {out} ({exc.strerror or exc}){kept}; free space "
+            "or fix the folder and rerun with --resume",
+            field="out_dir",
+        ) from None
+
+
+def _run_study(
+    spec: StudySpec,
+    run_fn: Callable[[RunTask], Any],
+    out_dir: str | os.PathLike[str],
+    executor: cf.Executor | None,
+    resume: bool,
+    progress: Callable[[StudyProgress], None] | None,
+    extra_hash: Any,
+) -> StudyResult:
     start = time.perf_counter()
     out = Path(out_dir)
     digest = spec_hash(spec, extra=extra_hash)

@@ -13,6 +13,7 @@ from pydantic import model_validator as _model_validator
 
 from lfckit.config.errors import FieldError, pydantic_error
 from lfckit.config.toml import read_toml
+from lfckit.config.types import StrictInt
 from lfckit.errors import ConfigError
 
 __all__ = ["StudySpec", "load_study"]
@@ -20,7 +21,6 @@ __all__ = ["StudySpec", "load_study"]
 _NAME_CHARS = set("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_.+-")
 
 StrictStr = Annotated[str, Strict()]
-StrictInt = Annotated[int, Strict()]
 
 
 class StudySpec(BaseModel):
@@ -29,10 +29,12 @@ class StudySpec(BaseModel):
     Parameters
     ----------
     name : str
-        Free-text name of the study.
+        Free-text name of the study (:func:`load_study`: default the study file's stem).
     case : str
         Path of the case file, kept as written; relative paths are resolved against the study
         file's folder (:func:`load_study`) or the working directory (see :meth:`case_path`).
+        A name without suffix that is no file there is a built-in example
+        (``"paper-tune-pid"``, see ``lfckit examples``), as for ``lfckit tune``.
     optimizers : sequence of str
         Optimizer names as the run function understands them (``"wca"``, ``"ga"``, ...);
         unique, made of letters, digits and ``_.+-`` (they name folders).
@@ -116,10 +118,16 @@ class StudySpec(BaseModel):
         return None if self._source is None else Path(self._source)
 
     def case_path(self) -> Path:
-        """Absolute path of the case file (relative to the study file, or to the cwd)."""
+        """Absolute path of the case file (relative to the study file, or to the cwd; a
+        built-in example's file for an example name)."""
         path = Path(self.case).expanduser()
         if not path.is_absolute():
             path = Path(self._base_dir or os.getcwd()) / path
+        if not path.exists() and not Path(self.case).suffix:
+            from lfckit.examples import example_names, example_path
+
+            if self.case in example_names():
+                return example_path(self.case).resolve()
         return path.resolve()
 
     def n_tasks(self) -> int:
@@ -207,6 +215,8 @@ def load_study(path: str | os.PathLike[str]) -> StudySpec:
     table = data.get("study")
     if not isinstance(table, dict):
         raise ConfigError("missing [study] table", field="study", source=source)
+    if "name" not in table:
+        table = {**table, "name": path.stem}
     try:
         spec = StudySpec(**table)
     except ConfigError as exc:
@@ -215,8 +225,12 @@ def load_study(path: str | os.PathLike[str]) -> StudySpec:
     spec._source = str(path.resolve())
     case = spec.case_path()
     if not case.is_file():
+        from lfckit.examples import example_names
+
+        what = "is a folder, not a case file" if case.is_dir() else "not found"
         raise ConfigError(
-            f"case file {spec.case!r} not found (looked for {case})",
+            f"case file {spec.case!r} {what} (looked for {case}); give a case file (relative "
+            f"to the study file) or a built-in example: {', '.join(example_names())}",
             field="study.case",
             source=source,
         )

@@ -178,6 +178,13 @@ def _normalise_output(out: Any) -> dict[str, Any]:
     if not np.all(np.isfinite(x)):
         raise ValueError(f"x must be finite, got {x.tolist()}")
     doc: dict[str, Any] = {"fun": float(fun), "x": x.tolist()}
+    names = _get(out, "names")
+    if names is not None:  # the parameter names of x, in order (e.g. from tune_run)
+        names = [str(n) for n in names]
+        if len(names) != x.size:
+            raise ValueError(f"names has {len(names)} entries but x has {x.size}")
+        doc["names"] = names
+        doc["x_by_name"] = dict(zip(names, x.tolist(), strict=True))
     for name in ("nfev", "nit"):
         value = _get(out, name)
         doc[name] = None if value is None else int(value)

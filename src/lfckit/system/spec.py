@@ -29,6 +29,7 @@ from typing import Annotated, Self
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, SerializeAsAny, model_validator
 
 from lfckit.config.areas import check_area
+from lfckit.config.types import Int, NonNegReal, PositiveReal
 from lfckit.system._registry import numeric_fields, reserve_params
 from lfckit.system.devices import Device, parse_device
 from lfckit.system.units import GDB, GRC, ThermalUnit, Unit, parse_unit
@@ -42,8 +43,8 @@ __all__ = ["GDB", "GRC", "Area", "System", "TieLine", "area_params"]
 
 _FROZEN = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, validate_default=True)
 
-PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
-NonNegFloat = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+PositiveFloat = PositiveReal
+NonNegFloat = NonNegReal
 
 
 class Area(BaseModel):
@@ -202,7 +203,7 @@ class TieLine(BaseModel):
     """
 
     model_config = _FROZEN
-    between: tuple[int, int]
+    between: tuple[Int, Int]
     T: PositiveFloat
 
     @model_validator(mode="before")

@@ -33,15 +33,26 @@ NaN/inf). By default its cost is **graded** by how badly it fails, between P and
 state within ``xmax``)::
 
     J = P (1 + v / 100),   v = (t1 − t_div)/(t1 − t0)           diverged at t_div (0 … 1)
+                           v = σT/(1 + σT), T = t1 − t0          unstable, bounded (0 … 1)
                            v = 1 + log10(hf / max_hf_gain)       gain cap exceeded (1 … 99)
                            v = 100                               no controller at all
+
+An *unstable* candidate is one whose simulation stayed bounded but whose verdict
+(:mod:`lfckit.sim.verdict`) is "unstable": a linearised mode with Re λ = σ ≥ 0, or a growing
+envelope with rate σ, at the end of the horizon. It costs like a divergence at
+``t1 − v (t1 − t0)`` (a faster-growing mode costs more, and every unstable candidate more than
+every stable one), above diverged-late and below the gain cap and design failures; an
+unstable loop is never a finite, competing J because its states stayed bounded.
 
 so that an optimizer whose whole population is infeasible still sees a slope towards the
 feasible region (later divergence, smaller gain), as it would from the large but finite J of
 an unstable Simulink run. Without grading (a constant cost, the earlier behaviour) the
 MATLAB-default GA lost 2 of 10 runs of the paper's Case 1 to an initial population with no
 feasible member: every child cost the same, and the run ended at J = P. A fixed ``penalty``
-in ``[tune]`` is a constant cost, as given.
+in ``[tune]`` is a constant cost, as given; it must exceed every stable J: a fixed penalty
+at or below the best stable J seen is refused (a :class:`~lfckit.errors.ConfigError` at the end
+of the evaluation of the first population where it happens, see :meth:`combine_costs`), since
+failed candidates would then win.
 """
 
 from __future__ import annotations
@@ -251,6 +262,8 @@ class TuningProblem:
         )
         #: the default penalty is graded by the violation (a fixed one is not)
         self.graded = spec.penalty is None
+        #: the best (lowest) stable J seen by :meth:`combine_costs` (checks a fixed penalty)
+        self.best_stable = math.inf
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -452,6 +465,9 @@ class TuningProblem:
             if r is not None and r.success:
                 q = [r.signal_names.index(s) for s in self.signals]
                 out[p, k % S] = float(r.integrals[0, q, self._index].sum())
+            elif r is not None and r.status == "unstable":  # bounded but unstable
+                sT = max(0.0, r.growth_rate or 0.0) * (t1 - t0)
+                viol[p] = max(viol[p], sT / (1.0 + sT))
             else:  # diverged (earlier is worse) or broke the simulator
                 t_div = r.diverged_at if r is not None and r.diverged_at is not None else t0
                 viol[p] = max(viol[p], min(1.0, max(0.0, (t1 - t_div) / (t1 - t0))))
@@ -477,6 +493,17 @@ class TuningProblem:
         w = costs * self.weights
         j = w.sum(axis=1) if self.combine == "sum" else w.max(axis=1)
         bad = ~np.isfinite(j)
+        if not bad.all():
+            self.best_stable = min(self.best_stable, float(j[~bad].min()))
+            if not self.graded and self.penalty <= self.best_stable:
+                raise ConfigError(
+                    f"the fixed penalty {self.penalty:g} is not above the best stable J seen, "
+                    f"{self.best_stable:.6g}: failed (diverged or unstable) candidates would "
+                    "win; remove 'penalty' (a graded one above every stable J is the default) "
+                    "or raise it",
+                    field="tune.penalty",
+                    source=self.case.source,
+                )
         if self.graded and violations is not None:
             v = np.clip(np.asarray(violations, dtype=float)[bad], 0.0, V_DESIGN)
             j[bad] = self.penalty * (1.0 + v / V_DESIGN)
@@ -540,6 +567,27 @@ class TuningProblem:
                 f if Path(f).is_absolute() else str((Path(base) / f).resolve()) for f in plugins
             ]
         return data
+
+    def verdicts(self, x: Sequence[float]) -> dict[str, dict[str, str]]:
+        """Per tuning scenario, the verdict of candidate ``x`` (:mod:`lfckit.sim.verdict`):
+        ``{scenario: {"status": …, "verdict": …}}``; a candidate without a controller, or
+        whose simulation raises, gets status ``"failed"`` and the reason."""
+        x = self._check_x(x)
+        system, ctrl, _ = self._try_candidate(x)
+        if ctrl is None:
+            return {
+                n: {"status": "failed", "verdict": "no controller (design or gain cap)"}
+                for n in self.scenario_names
+            }
+        members = [Member(system, ctrl, sc, self.case.base_dir) for sc in self.scenarios]
+        try:
+            res = self._simulate(members)
+        except (LfcError, ValueError, np.linalg.LinAlgError) as exc:
+            return {n: {"status": "failed", "verdict": str(exc)} for n in self.scenario_names}
+        return {
+            n: {"status": r.status, "verdict": r.verdict}
+            for n, r in zip(self.scenario_names, res, strict=True)
+        }
 
     def describe(self) -> dict[str, Any]:
         """The problem's settings as JSON values (for result files)."""

@@ -8,7 +8,7 @@
     lower      = [0.01, 0.1, 1.0]          # one per name (broadcast) or one per variable
     upper      = [30.0, 3.0, 60.0]
     objective  = "IAE"                     # ISE | ITSE | IAE | ITAE   (default IAE)
-    signals    = ["df1", "df2"]            # default: Δf of every area  (J of eq. 30)
+    signals    = ["df1", "df2"]            # default: Δf of every area  (J of eq. 30); not []
     window     = [0.0, 60.0]               # default: the whole horizon
     combine    = "sum"                     # sum | max over the scenarios (default sum)
     dt         = 0.005                     # integration step while tuning (default: the case's)
@@ -46,7 +46,7 @@ to the base loads.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Annotated, Any, Literal
+from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
@@ -57,14 +57,16 @@ from lfckit.config.address import (
     split_address,
     system_names,
 )
+from lfckit.config.types import AreaIndex, PositiveReal, Real
 from lfckit.errors import ConfigError
 from lfckit.sim.scenario import LoadSpec
 
 __all__ = ["TuneScenario", "TuneSpec", "Variable", "expand_variables"]
 
 _FROZEN = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
-Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
-Finite = Annotated[float, Field(allow_inf_nan=False)]
+# the strict numeric types of lfckit.config.types: no string, no boolean
+Positive = PositiveReal
+Finite = Real
 
 
 def _system_keys(values: dict[str, float]) -> dict[str, float]:
@@ -101,7 +103,7 @@ class TuneScenario(BaseModel):
 
     model_config = _FROZEN
     name: str | None = None
-    area: Annotated[int, Field(ge=1)] | None = None
+    area: AreaIndex | None = None
     scale: dict[str, Positive] = Field(default_factory=dict)
     set: dict[str, Positive] = Field(default_factory=dict)
     loads: list[LoadSpec] = Field(default_factory=list)
@@ -123,12 +125,22 @@ class TuneSpec(BaseModel):
     upper: list[Finite] = Field(min_length=1)
     objective: Literal["ISE", "ITSE", "IAE", "ITAE"] = "IAE"
     signals: list[str] | None = None
-    window: tuple[float, float] | None = None
+    window: tuple[Real, Real] | None = None
     scenarios: list[TuneScenario] = Field(default_factory=list)
     combine: Literal["sum", "max"] = "sum"
     dt: Positive | None = None
     penalty: Positive | None = None
     max_hf_gain: Positive | None = None
+
+    @field_validator("signals")
+    @classmethod
+    def _signals(cls, values: list[str] | None) -> list[str] | None:
+        if values is not None and not values:
+            raise ValueError(
+                "is empty: J would sum over no signal; list signals (df1, dptie2, …) or omit "
+                "'signals' for the default, Δf of every area"
+            )
+        return values
 
 
 @dataclass(frozen=True)

@@ -13,15 +13,15 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
 from lfckit.config.case import Case, load_case
 from lfckit.errors import ConfigError
 from lfckit.optim.history import History, IterationRecord
-from lfckit.optim.minimize import minimize
-from lfckit.tuning.problem import TuneSpec, TuningProblem
+from lfckit.tuning.checks import apply_overrides, check_problem, failure_reason
+from lfckit.tuning.problem import TuningProblem
 
 if TYPE_CHECKING:  # pragma: no cover
     import pandas as pd
@@ -72,9 +72,14 @@ class TuneResult:
     problem : Mapping
         The problem's settings (:meth:`TuningProblem.describe`).
     success : bool
+        The optimizer's success, and False when the best candidate is not stable in every
+        scenario (see ``verdict``).
     message : str
     versions : Mapping
         lfckit, numpy, …
+    verdict : Mapping
+        Per tuning scenario, the best candidate's ``{"status", "verdict"}``
+        (:mod:`lfckit.sim.verdict`; :meth:`TuningProblem.verdicts`).
     """
 
     x: Mapping[str, float]
@@ -98,6 +103,7 @@ class TuneResult:
     success: bool = True
     message: str = ""
     versions: Mapping[str, str] = field(default_factory=_empty)
+    verdict: Mapping[str, Any] = field(default_factory=_empty)
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -139,6 +145,7 @@ class TuneResult:
             "wall_time_s": self.wall_time,
             "success": self.success,
             "message": self.message,
+            "verdict": _plain(self.verdict),
             "problem": _plain(self.problem),
             "versions": dict(self.versions),
         }
@@ -148,6 +155,7 @@ class TuneResult:
         return {
             "fun": self.fun,
             "x": self.x_vector.tolist(),
+            "names": list(self.names),
             "nfev": self.nfev,
             "nit": self.nit,
             "success": self.success,
@@ -195,16 +203,30 @@ def _plain(v: Any) -> Any:
 
 
 class _Objective:
-    """The problem's vectorised objective, counting penalised candidates (picklable)."""
+    """The problem's vectorised objective, counting penalised candidates (picklable).
+
+    ``first_failed`` is the first candidate that failed (for the message of a run in which
+    every candidate failed); ``n_seen`` counts every candidate evaluated.
+    """
 
     def __init__(self, problem: TuningProblem) -> None:
         self.problem = problem
         self.n_failed = 0
+        self.n_seen = 0
+        self.first_failed: np.ndarray | None = None
 
     def __call__(self, X: np.ndarray) -> np.ndarray:
         c, v = self.problem.scenario_costs_and_violations(X)
-        self.n_failed += int(np.count_nonzero(~np.isfinite(c).all(axis=1)))
+        bad = ~np.isfinite(c).all(axis=1)
+        self.n_failed += int(np.count_nonzero(bad))
+        self.n_seen += int(X.shape[0])
+        if self.first_failed is None and bad.any():
+            self.first_failed = np.array(X[int(np.flatnonzero(bad)[0])], dtype=float)
         return self.problem.combine_costs(c, v)
+
+
+#: format tag of a tuning run's saved state (``state.pkl`` of ``lfckit tune``)
+STATE_FORMAT = "lfckit.tune-state/1"
 
 
 def _as_problem(obj: Case | TuningProblem | str | Path) -> TuningProblem:
@@ -235,6 +257,9 @@ def tune(
     options: Mapping[str, Any] | None = None,
     callback: Callable[[IterationRecord], Any] | None = None,
     check: bool = True,
+    state: bytes | None = None,
+    checkpoint: Callable[[bytes | None, IterationRecord], Any] | None = None,
+    all_failed: Literal["raise", "keep"] = "raise",
 ) -> TuneResult:
     """Tune the controller of a case with one optimizer run.
 
@@ -255,10 +280,33 @@ def tune(
     check : bool
         Re-evaluate the best candidate with the case's own ``dt`` when the problem tunes with
         another one (``TuneResult.fun_check``).
+    state : bytes, optional
+        A state saved by ``checkpoint`` of an earlier, interrupted run with the same problem
+        and settings: the run continues from its last complete iteration, exactly as if it
+        had not stopped (same optimizer state and random stream).
+    checkpoint : callable, optional
+        ``checkpoint(state, record)`` after each complete iteration; ``state`` is the bytes to
+        pass back as ``state`` (a pickle, read back through an allowlist of lfckit and numpy
+        classes), or None when the optimizer's state cannot be saved (cmaes: the ``cma``
+        object holds a closure), in which case an
+        interrupted run can only restart.
 
     Returns
     -------
     TuneResult
+
+    all_failed : {"raise", "keep"}
+        A run in which every candidate failed: ``"raise"`` (the default, for a single run)
+        raises; ``"keep"`` (a study's runs) returns the result with ``success = False``, the
+        penalty as ``fun`` and the first failure's reason as ``message``, so that a study
+        counts the run as what it is instead of losing it.
+
+    Raises
+    ------
+    ConfigError
+        Bad settings, a step or memory limit (:func:`check_problem`), a ``state`` of other
+        settings, or (``all_failed="raise"``) a run in which every candidate failed, with the
+        first one's reason.
 
     Examples
     --------
@@ -267,20 +315,22 @@ def tune(
     >>> r.x["kp1"], r.fun  # doctest: +SKIP
     """
     problem = _as_problem(case_or_problem)
+    check_problem(problem, pop)
     objective = _Objective(problem)
     t0 = time.perf_counter()
-    res = minimize(
-        objective,
-        problem.lower,
-        problem.upper,
-        optimizer,
-        pop_size=pop,
-        max_iter=iters,
-        rng=seed,
-        callback=callback,
-        options=options,
-        penalty=problem.penalty,
+    res = _run(
+        problem, objective, optimizer, seed, pop, iters, options, callback, state, checkpoint
     )
+    failed_message = None
+    if objective.n_seen and objective.n_failed == objective.n_seen:
+        assert objective.first_failed is not None
+        failed_message = (
+            f"every one of the {objective.n_seen} candidates failed; the first: "
+            f"{failure_reason(problem, objective.first_failed)}; check the bounds "
+            "(tune.lower, tune.upper), tune.dt and the case"
+        )
+        if all_failed != "keep":
+            raise ConfigError(failed_message, field="tune", source=problem.case.source)
     wall = time.perf_counter() - t0
     x = np.asarray(res.x, dtype=float)
     per = problem.scenario_costs(x[None, :])[0]
@@ -294,6 +344,8 @@ def tune(
         params = problem.spec_of(x).model_dump(mode="json", exclude_none=True)
     except ValueError:  # the best point itself failed (every candidate was penalised)
         ctrl, params = {}, {}
+    verdict = problem.verdicts(x)
+    stable = all(v["status"] in ("settled", "not_settled") for v in verdict.values())
     return TuneResult(
         x=MappingProxyType(problem.as_dict(x)),
         fun=float(res.fun),
@@ -315,29 +367,177 @@ def tune(
         iters=int(iters),
         options=MappingProxyType(dict(res.options)),
         problem=MappingProxyType(problem.describe()),
-        success=bool(res.success),
-        message=res.message,
+        success=bool(res.success) and stable and failed_message is None,
+        message=res.message if failed_message is None else failed_message,
         versions=MappingProxyType({**_versions(), **dict(res.versions)}),
+        verdict=MappingProxyType(verdict),
     )
 
 
-def _apply_overrides(case: Case, overrides: Mapping[str, Any]) -> Case:
-    """Grid overrides of a study: ``[tune]`` keys replace the tune table's, others are
-    parameter addresses (``Tg1``, ``kd2``, ``kb0[1]`` …, see
-    :func:`lfckit.config.sweep.apply_parameters`)."""
-    if not overrides:
-        return case
-    from dataclasses import replace
+def _settings(problem: TuningProblem, opt: Any) -> dict[str, Any]:
+    return {
+        "optimizer": opt.name,
+        "seed": _plain(opt.seed),
+        "pop": opt.pop_size,
+        "iters": opt.max_iter,
+        "options": _plain(dict(opt.options)),
+        "names": list(problem.names),
+        "lower": problem.lower.tolist(),
+        "upper": problem.upper.tolist(),
+        "penalty": problem.penalty,
+    }
 
-    from lfckit.config.sweep import apply_parameters
 
-    tune_keys = {k: v for k, v in overrides.items() if k in TuneSpec.model_fields}
-    other = {k: v for k, v in overrides.items() if k not in tune_keys}
-    if tune_keys:
-        case = replace(case, tune={**(case.tune or {}), **tune_keys})
-    if other:
-        case = apply_parameters(case, dict(other), source="study.grid")
-    return case
+def _proxy(d: dict[str, Any]) -> Mapping[str, Any]:
+    return MappingProxyType(d)
+
+
+def _dumps(obj: Any) -> bytes:
+    """Pickle ``obj``; read-only mappings (an optimizer's options) as such."""
+    import copyreg
+    import io
+    import pickle
+
+    buf = io.BytesIO()
+    pickler = pickle.Pickler(buf, protocol=pickle.HIGHEST_PROTOCOL)
+    pickler.dispatch_table = copyreg.dispatch_table.copy()
+    pickler.dispatch_table[MappingProxyType] = lambda m: (_proxy, (dict(m),))
+    pickler.dump(obj)
+    return buf.getvalue()
+
+
+#: the only globals a saved state may name (:func:`_loads`): lfckit's optimizers and numpy's
+#: array and random-generator reconstructors; anything else is refused, never imported
+_STATE_GLOBALS = {
+    "lfckit.optim.history": {"IterationRecord", "History"},
+    "lfckit.optim.penalty": {"Penalty"},
+    "lfckit.tuning.tune": {"_proxy"},
+    "numpy": {"dtype", "ndarray"},
+    "numpy._core.numeric": {"_frombuffer"},
+    "numpy.core.numeric": {"_frombuffer"},
+    "numpy._core.multiarray": {"_reconstruct", "scalar"},
+    "numpy.core.multiarray": {"_reconstruct", "scalar"},
+    "numpy.random._pcg64": {"PCG64"},
+    "numpy.random._pickle": {"__bit_generator_ctor", "__generator_ctor"},
+    "numpy.random.bit_generator": {"SeedSequence", "__pyx_unpickle_SeedSequence"},
+}
+
+
+def _loads(data: bytes) -> Any:
+    """Unpickle a saved state, resolving only :data:`_STATE_GLOBALS` and the registered
+    optimizer classes (a tampered file cannot run code through other globals).
+
+    Raises
+    ------
+    ConfigError
+        Anything else, or bytes that are no state.
+    """
+    import io
+    import pickle
+
+    from lfckit.optim.registry import OPTIMIZERS
+
+    classes = {(c.__module__, c.__name__) for c in OPTIMIZERS.values()}
+
+    class _Restricted(pickle.Unpickler):
+        def find_class(self, module: str, name: str) -> Any:
+            if name in _STATE_GLOBALS.get(module, ()) or (module, name) in classes:
+                return super().find_class(module, name)
+            raise pickle.UnpicklingError(f"{module}.{name} is not allowed in a tuning state")
+
+    try:
+        doc = _Restricted(io.BytesIO(data)).load()
+    except Exception as exc:  # any unreadable state is the same error
+        raise ConfigError(
+            f"is not a saved tuning state of this lfckit ({exc})", field="state"
+        ) from None
+    if not isinstance(doc, dict) or doc.get("format") != STATE_FORMAT:
+        raise ConfigError("is not a saved tuning state of this lfckit", field="state")
+    return doc
+
+
+def _run(
+    problem: TuningProblem,
+    objective: _Objective,
+    optimizer: str,
+    seed: Any,
+    pop: int,
+    iters: int,
+    options: Mapping[str, Any] | None,
+    callback: Callable[[IterationRecord], Any] | None,
+    state: bytes | None,
+    checkpoint: Callable[[bytes | None, IterationRecord], Any] | None,
+) -> Any:
+    """The ask/tell loop of :func:`lfckit.optim.minimize` (same calls, same results), with a
+    state saved after each iteration and restored from ``state``."""
+    import pickle
+
+    from lfckit.optim.penalty import Penalty
+    from lfckit.optim.registry import get_optimizer
+
+    if options is not None and not isinstance(options, Mapping):
+        raise ConfigError(f"must be a mapping, got {options!r}", field="options")
+    opt = get_optimizer(optimizer)(
+        problem.lower,
+        problem.upper,
+        pop_size=pop,
+        max_iter=iters,
+        rng=seed,
+        **dict(options or {}),
+    )
+    settings = _settings(problem, opt)
+    penalty = Penalty(problem.penalty)
+    n_penalized = 0
+    if state is not None:
+        saved = _loads(state)
+        if saved["settings"] != settings:
+            diff = [k for k in settings if saved["settings"].get(k) != settings[k]]
+            raise ConfigError(
+                f"was saved with other settings ({', '.join(diff)}); resume with the same case, "
+                "optimizer, seed, pop, iters and options",
+                field="state",
+            )
+        opt, penalty = saved["optimizer"], saved["penalty"]
+        n_penalized = saved["n_penalized"]
+        objective.n_failed, objective.n_seen = saved["n_failed"], saved["n_seen"]
+        objective.first_failed = saved["first_failed"]
+        if len(opt.history):
+            # the history's times continue from the saved run's
+            opt._t0 = time.perf_counter() - opt.history[-1].time
+    stopped = False
+    while not opt.done:
+        x = opt.ask()
+        costs, n_bad = penalty(np.asarray(objective(x), dtype=np.float64))
+        n_penalized += n_bad
+        record = opt.tell(costs)
+        if record is None:
+            continue
+        if checkpoint is not None:
+            doc = {
+                "format": STATE_FORMAT,
+                "settings": settings,
+                "optimizer": opt,
+                "penalty": penalty,
+                "n_penalized": n_penalized,
+                "n_failed": objective.n_failed,
+                "n_seen": objective.n_seen,
+                "first_failed": objective.first_failed,
+            }
+            try:
+                blob: bytes | None = _dumps(doc)
+            except (pickle.PicklingError, AttributeError, TypeError):
+                blob = None  # e.g. cma's strategy holds a local function
+            checkpoint(blob, record)
+        if callback is not None and callback(record) is True:
+            stopped = True
+            break
+    if stopped:
+        return opt.result(
+            success=False,
+            message=f"stopped by callback after iteration {opt.nit} of {iters}",
+            n_penalized=n_penalized,
+        )
+    return opt.result(n_penalized=n_penalized)
 
 
 def tune_run(task: RunTask) -> dict[str, Any]:
@@ -355,7 +555,7 @@ def tune_run(task: RunTask) -> dict[str, Any]:
         ``algorithm``, ``options``, ``seed``, ``n_penalized`` and ``extra`` (names, x by
         name, J per scenario, the controller, wall time, lfckit version).
     """
-    case = _apply_overrides(load_case(task.case), task.overrides)
+    case = apply_overrides(load_case(task.case), task.overrides)
     res = tune(
         case,
         task.optimizer,
@@ -363,5 +563,6 @@ def tune_run(task: RunTask) -> dict[str, Any]:
         pop=task.pop,
         iters=task.iters,
         options=task.options or None,
+        all_failed="keep",
     )
     return res.run_output()

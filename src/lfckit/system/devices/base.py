@@ -12,7 +12,9 @@ damping; with primary control only the steady state is
 ``Δf_ss = −ΔPL / (D + Σ 1/R + Σ_k G_k(0))``.
 
 A device type is a frozen pydantic model that subclasses :class:`Device` (a
-``type: Literal["tag"]`` field, its parameters as float fields, :meth:`Device.transfer_function`)
+``type: Literal["tag"]`` field, its parameters as fields of the strict numeric types of
+:mod:`lfckit.config.types` such as ``PositiveReal`` and ``NonNegReal`` (a quoted number or a
+boolean is then an error naming the field), :meth:`Device.transfer_function`)
 and is registered with :func:`lfckit.system.devices.register_device`; case files
 (``[[system.devices]]``), the assembler, linear analysis, scenario changes, sweeps and tuning
 then know it. Devices are listed with the system and numbered from 1 within their area in the
@@ -22,10 +24,12 @@ order given (the parameter address ``K[1.2]`` is parameter ``K`` of area 1's sec
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Annotated, Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, model_validator
+
+from lfckit.config.types import AreaIndex, refuse_text_numbers
 
 if TYPE_CHECKING:
     from lfckit.sim.assemble import Expr, _Builder
@@ -85,8 +89,14 @@ class Device(BaseModel):
         extra="forbid", frozen=True, allow_inf_nan=False, validate_default=True
     )
     type: str
-    area: Annotated[int, Field(ge=1)]
+    area: AreaIndex
     name: str | None = None
+
+    @model_validator(mode="before")
+    @classmethod
+    def _strict_numbers(cls, data: object) -> object:
+        # a subclass's plain float/int fields refuse strings and booleans too
+        return refuse_text_numbers(cls, data)
 
     def transfer_function(self) -> tuple[list[float], list[float]]:
         """``G(s)`` (num, den), descending powers of s: ``ΔPd(s) = −G(s) Δf(s)``, pu/Hz."""

@@ -15,8 +15,9 @@ every built-in chain is 1 (the gas unit: 1/c, with c = 1 in the literature), so 
 with primary control only a unit picks up ``−Δf/R_j``: its droop share of the load.
 
 A new unit type is one module with a :class:`Unit` subclass (a ``type: Literal["tag"]`` field,
-its parameters as fields, :meth:`Unit.blocks`, the class attributes ``grc_blocks`` and
-``governor_output``) and one line ``register_unit(MyUnit)``
+its parameters as fields of the strict types of :mod:`lfckit.config.types` (``PositiveReal``,
+``Fraction``, …, so a quoted number is an error), :meth:`Unit.blocks`, the class attributes
+``grc_blocks`` and ``governor_output``) and one line ``register_unit(MyUnit)``
 (:func:`lfckit.system.units.register_unit`); case files, scenario changes, sweeps, tuning and
 the assembler then know it.
 """
@@ -24,9 +25,11 @@ the assembler then know it.
 from __future__ import annotations
 
 import math
-from typing import Annotated, ClassVar, Literal, Self
+from typing import ClassVar, Literal, Self
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, model_validator
+
+from lfckit.config.types import Fraction, NonNegReal, PositiveReal, refuse_text_numbers
 
 __all__ = [
     "FROZEN",
@@ -41,9 +44,10 @@ __all__ = [
 ]
 
 FROZEN = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, validate_default=True)
-PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
-Fraction = Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)]
-NonNegFloat = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+#: the strict numeric types of :mod:`lfckit.config.types` (no string, no boolean) under the
+#: names unit modules use
+PositiveFloat = PositiveReal
+NonNegFloat = NonNegReal
 
 
 class GRC(BaseModel):
@@ -126,6 +130,12 @@ class Unit(BaseModel):
     #: True when the first block is a steam governor 1/(Tg s + 1) that the
     #: describing-function GDB model may replace
     steam_governor: ClassVar[bool] = False
+
+    @model_validator(mode="before")
+    @classmethod
+    def _strict_numbers(cls, data: object) -> object:
+        # a subclass's plain float/int fields refuse strings and booleans too
+        return refuse_text_numbers(cls, data)
 
     @model_validator(mode="before")
     @classmethod

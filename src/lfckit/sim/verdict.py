@@ -1,0 +1,346 @@
+r"""The honest outcome of a simulated member: diverged, unstable, not settled or settled.
+
+A simulation that stays under the divergence bound is not thereby a stable closed loop: a
+rate limit (GRC) can keep an unstable loop bounded, and an unstable mode with a small growth
+rate stays small over a short horizon. :func:`judge_batch` gives every member one of
+
+=============  ==========================================================================
+status         meaning
+=============  ==========================================================================
+diverged       a state left ``|x| <= xmax`` (the kernel's divergence guard): the numbers are
+               not trustworthy and the indices are ``inf``
+unstable       the linearised closed loop has a mode with Re λ ≥ 0, or the envelope of a
+               recorded Δf/ΔPtie grows at the end of the horizon (rules below); the indices
+               are those of the simulated horizon, but no longer horizon would repeat them
+not_settled    stable, but some recorded Δf/ΔPtie is outside its settling band in the last
+               tenth of the horizon
+settled        stable, and every recorded Δf/ΔPtie is within its band over the last tenth
+=============  ==========================================================================
+
+(Δf/ΔPtie: the recorded signals named ``df…`` and ``dptie…``; when none is recorded, every
+recorded signal.)
+
+Linearisation
+    The assembled core of the batch with every channel replaced by its linear map
+    (:func:`lfckit.sim.linear.linear_model_of` with ``nonlinear="removed"``): GRC, limits, dead
+    bands and backlash at their nominal slope 1 (the identity, as the plan folds them), the
+    fuzzy surface by its gradient at the origin, a communication delay by its Padé
+    approximation of order 3 (so a mode of the delayed loop is that of the approximation).
+    The eigenvalues of all members come from one batched ``numpy.linalg.eigvals``; the
+    participation factors (:func:`lfckit.sim.linear.modal_analysis`) are computed only for a
+    member found unstable, to name the states and areas its mode lives in. A mode counts as
+    unstable when ``Re λ >= -1e-9·max(1, |λ|)`` (so an undamped pair counts, as the issue's
+    "Re λ ≥ 0"); an eigenvalue with ``|λ| <= 1e-6`` 1/s is a conserved quantity — the loop
+    flow of a meshed tie-line network, or an integrator with zero gain — and is not a mode
+    that grows.
+
+Growing envelope (``store=False`` suffices)
+    The kernel accumulates per-window peaks; the simulator adds two hidden windows, the
+    ninth and the last tenth of the horizon (:func:`tail_windows`). With ``P₉`` and ``P₁₀``
+    the largest ``|y|`` of a Δf/ΔPtie signal in them, its envelope grows when
+    ``P₁₀ > GROWTH_RATIO · P₉`` (ratio 1.5) and ``P₁₀`` is above the signal's settling band
+    (the noise floor: below it the signal counts as settled). A ramp or a ``t²`` rise grows by
+    at most ``(1/0.9)² ≈ 1.23`` between the two tenths when it starts at t = 0, hence the
+    ratio; it is applied only when every load is constant over the second half of the horizon
+    (steps at ``t <= T/2``, other loads ending by ``T/2``): a load event in the tail would
+    look like growth. An exponential mode e^{σt} passes the ratio when σ ≥ ln 1.5 / (T/10),
+    e.g. 0.081 1/s over 50 s; slower growth is left to the linearisation. The growth rate it
+    reports is ``ln(P₁₀/P₉)/(T/10)``.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from lfckit.sim.linear import linear_model_of, modal_analysis
+
+__all__ = [
+    "GROWTH_RATIO",
+    "STATUSES",
+    "Mode",
+    "Verdict",
+    "judge",
+    "judge_batch",
+    "linear_modes",
+    "loads_quiet_after",
+    "tail_windows",
+]
+
+#: the outcomes, from the best to the worst
+STATUSES = ("settled", "not_settled", "unstable", "diverged")
+#: peak ratio of the last to the ninth tenth of the horizon above which an envelope grows
+GROWTH_RATIO = 1.5
+#: |λ| (1/s) at or below which an eigenvalue is a conserved quantity, not a growing mode
+ZERO_EIG = 1e-6
+#: relative tolerance on Re λ >= 0
+RE_TOL = 1e-9
+#: horizons shorter than this many steps get no tail windows (nothing to compare)
+MIN_TAIL_STEPS = 20
+
+_AREA = re.compile(r"^[a-z_]+?(\d+)")
+_TIE = re.compile(r"^ptie_(\d+)_(\d+)")
+
+
+@dataclass(frozen=True)
+class Mode:
+    """An unstable mode of the linearised closed loop.
+
+    Attributes
+    ----------
+    eigenvalue : complex, 1/s
+    states : tuple of str
+        The states with the largest participation (at most three), largest first.
+    areas : tuple of int
+        The areas of those states (numbered from 1).
+    """
+
+    eigenvalue: complex
+    states: tuple[str, ...]
+    areas: tuple[int, ...]
+
+    def describe(self) -> str:
+        """``λ = +0.19 ± 5.2j 1/s (0.83 Hz) in df3, ctrl3.int (area 3)``."""
+        lam = self.eigenvalue
+        s = f"λ = {lam.real:+.3g}"
+        if abs(lam.imag) > 0:
+            s += f" ± {abs(lam.imag):.3g}j 1/s ({abs(lam.imag) / (2 * math.pi):.3g} Hz)"
+        else:
+            s += " 1/s"
+        if self.states:
+            s += " in " + ", ".join(self.states)
+        if self.areas:
+            word = "area" if len(self.areas) == 1 else "areas"
+            s += f" ({word} {', '.join(str(a) for a in self.areas)})"
+        return s
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """The outcome of one member.
+
+    Attributes
+    ----------
+    status : str
+        One of :data:`STATUSES`.
+    text : str
+        One human line naming the mode, the signal or the time.
+    growth_rate : float or None, 1/s
+        For ``unstable``: Re λ of the linearised mode, else the envelope's growth rate.
+    mode : Mode or None
+        The linearised unstable mode, when there is one.
+    """
+
+    status: str
+    text: str
+    growth_rate: float | None = None
+    mode: Mode | None = None
+
+
+def tail_windows(n_steps: int) -> list[tuple[int, int]]:
+    """The two hidden windows, in steps: the ninth and the last tenth of the horizon.
+
+    Empty for horizons of fewer than :data:`MIN_TAIL_STEPS` steps.
+    """
+    if n_steps < MIN_TAIL_STEPS:
+        return []
+    k8, k9 = round(0.8 * n_steps), round(0.9 * n_steps)
+    return [(k8, k9), (k9, n_steps)]
+
+
+def loads_quiet_after(scenario: object, t: float) -> bool:
+    """True when every load of ``scenario`` is constant for times after ``t`` (s)."""
+    for ld in getattr(scenario, "loads", ()):
+        kind = getattr(ld, "type", "")
+        if kind == "step":
+            if ld.at > t:
+                return False
+        elif kind == "series":
+            return False
+        else:
+            until = getattr(ld, "until", None)
+            if until is None or until > t:
+                return False
+    return True
+
+
+def _areas_of(states: Sequence[str]) -> tuple[int, ...]:
+    out: list[int] = []
+    for s in states:
+        m = _TIE.match(s)
+        nums = [int(m.group(1)), int(m.group(2))] if m else []
+        if not m:
+            m = _AREA.match(s)
+            nums = [int(m.group(1))] if m else []
+        out += [a for a in nums if a not in out]
+    return tuple(sorted(out))
+
+
+def _unstable(lam: np.ndarray) -> np.ndarray:
+    """Mask of the eigenvalues that count as unstable (module docstring)."""
+    mag = np.abs(lam)
+    return (lam.real >= -RE_TOL * np.maximum(1.0, mag)) & (mag > ZERO_EIG)
+
+
+def linear_modes(core: object) -> list[Mode | None]:
+    """Per member of a compiled batch, its least stable unstable mode, or None when stable.
+
+    Members whose linearisation is not finite (absurd parameters, which the kernel marks
+    diverged at t = 0) get None.
+    """
+    m = core.n_members  # type: ignore[attr-defined]
+    models = []
+    for k in range(m):
+        try:
+            models.append(linear_model_of(core, nonlinear="removed", member=k))  # type: ignore[arg-type]
+        except (ValueError, ArithmeticError, np.linalg.LinAlgError):
+            models.append(None)
+    out: list[Mode | None] = [None] * m
+    ok = [k for k, lm in enumerate(models) if lm is not None and np.isfinite(lm.A).all()]
+    if not ok:
+        return out
+    shapes: dict[tuple[int, ...], list[int]] = {}
+    for k in ok:
+        shapes.setdefault(models[k].A.shape, []).append(k)  # type: ignore[union-attr]
+    for ks in shapes.values():
+        lams = np.linalg.eigvals(np.stack([models[k].A for k in ks]))  # type: ignore[union-attr]
+        for k, lam in zip(ks, lams, strict=True):
+            if not _unstable(lam).any():
+                continue
+            modal = modal_analysis(models[k])  # type: ignore[arg-type]
+            bad = np.flatnonzero(_unstable(modal.eigenvalues))
+            if bad.size == 0:  # rounding moved it across the tolerance: take the batched one
+                i = int(np.argmax(np.where(_unstable(lam), lam.real, -np.inf)))
+                out[k] = Mode(complex(lam[i]), (), ())
+                continue
+            i = int(bad[0])  # sorted by decreasing real part
+            states = tuple(n for n, _ in modal.dominant_states(i, 3))
+            out[k] = Mode(complex(modal.eigenvalues[i]), states, _areas_of(states))
+    return out
+
+
+def _judged_signals(names: Sequence[str]) -> list[int]:
+    q = [i for i, n in enumerate(names) if n.startswith(("df", "dptie"))]
+    return q or list(range(len(names)))
+
+
+def judge(
+    *,
+    names: Sequence[str],
+    band: np.ndarray,
+    t_end: float,
+    diverged_at: float | None,
+    mode: Mode | None,
+    tail_peaks: np.ndarray | None,
+    quiet: bool,
+) -> Verdict:
+    """The verdict of one member.
+
+    Parameters
+    ----------
+    names : sequence of str
+        Recorded signals.
+    band : ndarray (ny,)
+        Settling band per signal (its unit).
+    t_end : float, s
+        Horizon.
+    diverged_at : float or None, s
+    mode : Mode or None
+        The linearised unstable mode (:func:`linear_modes`).
+    tail_peaks : ndarray (2, ny) or None
+        Largest ``|y|`` in the ninth and the last tenth of the horizon (None: no tail
+        windows, a horizon too short to judge settling or growth).
+    quiet : bool
+        The loads are constant over the second half (:func:`loads_quiet_after`): the envelope
+        rule applies.
+    """
+    if diverged_at is not None:
+        return Verdict(
+            "diverged",
+            f"unstable/diverged at t = {diverged_at:.3f} s (a state beyond the divergence bound)",
+        )
+    qs = _judged_signals(names)
+    growth = None
+    if tail_peaks is not None and quiet:
+        p9, p10 = tail_peaks[0, qs], tail_peaks[1, qs]
+        grows = (p10 > GROWTH_RATIO * p9) & (p10 > band[qs])
+        if grows.any():
+            ratio = np.where(grows, p10 / np.maximum(p9, 1e-300), 0.0)
+            j = int(np.argmax(ratio))
+            r = float(min(ratio[j], 1e300))
+            rate = math.log(r) / (0.1 * t_end)
+            growth = (names[qs[j]], r, rate)
+    if mode is not None:
+        text = f"unstable: linearised mode {mode.describe()}"
+        if growth is not None:
+            text += f"; {growth[0]} envelope ×{growth[1]:.3g} over the last tenth"
+        return Verdict("unstable", text, growth_rate=float(mode.eigenvalue.real), mode=mode)
+    if growth is not None:
+        name, r, rate = growth
+        return Verdict(
+            "unstable",
+            f"unstable: the {name} envelope grows ×{r:.3g} from the ninth to the last tenth of "
+            f"the horizon (≈ {rate:+.3g} 1/s)",
+            growth_rate=rate,
+        )
+    if tail_peaks is None:
+        return Verdict("settled", "settled (linearised loop stable; horizon too short to judge)")
+    t9 = 0.9 * t_end
+    p10 = tail_peaks[1, qs]
+    out = p10 > band[qs]
+    if out.any():
+        excess = np.where(out, p10 / np.maximum(band[qs], 1e-300), 0.0)
+        j = int(np.argmax(excess))
+        n = names[qs[j]]
+        return Verdict(
+            "not_settled",
+            f"not settled: |{n}| reaches {float(p10[j]):.3g} after t = {t9:g} s, outside its "
+            f"band {float(band[qs[j]]):g} (linearised loop stable)",
+        )
+    return Verdict("settled", f"settled: every Δf/ΔPtie within its band after t = {t9:g} s")
+
+
+def judge_batch(
+    core: object,
+    scenarios: Sequence[object],
+    *,
+    names: Sequence[str],
+    band: np.ndarray,
+    t_end: float,
+    diverged_at: Sequence[float | None],
+    tail_max: np.ndarray | None,
+    tail_min: np.ndarray | None,
+) -> list[Verdict]:
+    """Verdicts of the members of a batch.
+
+    Parameters
+    ----------
+    core : LinearCore
+        The assembled (unpartitioned) core of the batch.
+    scenarios : sequence of Scenario
+        Per member.
+    tail_max, tail_min : ndarray (2, ny, M) or None
+        The kernel's peaks over the two :func:`tail_windows`.
+    """
+    modes = linear_modes(core)
+    out = []
+    for k, sc in enumerate(scenarios):
+        peaks = None
+        if tail_max is not None and tail_min is not None:
+            peaks = np.maximum(np.abs(tail_max[:, :, k]), np.abs(tail_min[:, :, k]))
+        out.append(
+            judge(
+                names=names,
+                band=band,
+                t_end=t_end,
+                diverged_at=diverged_at[k],
+                mode=modes[k],
+                tail_peaks=peaks,
+                quiet=loads_quiet_after(sc, 0.5 * t_end),
+            )
+        )
+    return out
