@@ -107,8 +107,11 @@ def test_the_study_file_has_the_seed_and_budget_of_the_report():
         FULL["iters"],
     )
     assert sorted(study["optimizers"]) == sorted(spec.optimizers)
-    case = (ROOT / "examples" / study["case"]).resolve()
-    assert case == Path(spec.case).resolve()
+    # the same case file, as the study loader resolves it (a built-in example name)
+    from lfckit.studies import load_study
+
+    loaded = load_study(ROOT / "examples" / "paper-case1-study.toml")
+    assert Path(loaded.case_path()).resolve() == Path(spec.case).resolve()
 
 
 def test_the_report_states_the_seed_it_ran_with():
