@@ -310,11 +310,17 @@ def _enumerated_values() -> dict[str, set[str]]:
     from lfckit.system.units.registry import unit_class, unit_tags
     from lfckit.tuning.spec import TuneSpec
 
+    def builtin(tags, cls_of):  # types registered by lfckit itself, not by plugins or tests
+        return [t for t in tags() if cls_of(t).__module__.startswith("lfckit.")]
+
     loads = typing.get_args(typing.get_args(LoadSpec)[0])
+    ctags = builtin(controller_tags, controller_class)
+    utags = builtin(unit_tags, unit_class)
+    dtags = builtin(device_tags, device_class)
     models = {
-        **{f"controller {t}": controller_class(t) for t in controller_tags()},
-        **{f"unit {t}": unit_class(t) for t in unit_tags()},
-        **{f"device {t}": device_class(t) for t in device_tags()},
+        **{f"controller {t}": controller_class(t) for t in ctags},
+        **{f"unit {t}": unit_class(t) for t in utags},
+        **{f"device {t}": device_class(t) for t in dtags},
         **{f"load {c.model_fields['type'].default}": c for c in loads},
         "grc": GRC,
         "gdb": GDB,
@@ -323,9 +329,9 @@ def _enumerated_values() -> dict[str, set[str]]:
         "tune": TuneSpec,
     }
     out = {
-        "controller type": set(controller_tags()),
-        "unit type": set(unit_tags()),
-        "device type": set(device_tags()),
+        "controller type": set(ctags),
+        "unit type": set(utags),
+        "device type": set(dtags),
         "load type": {c.model_fields["type"].default for c in loads},
         "preset": set(PRESETS),
         "optimizer": set(OPTIMIZERS),
