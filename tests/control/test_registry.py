@@ -54,14 +54,14 @@ def test_unknown_tag_lists_the_valid_ones(tag):
         controller_class(tag)
     msg = str(exc.value)
     assert f"unknown controller type {tag!r}" in msg and exc.value.field == "controller.type"
-    assert "valid types: " + ", ".join(controller_tags()) in msg
+    assert "valid types: " + ", ".join(sorted(controller_tags())) in msg
 
 
 def test_parse_controller_errors_name_the_field():
     with pytest.raises(ConfigError) as exc:
         parse_controller({"type": "pdi", "kp": 1.0}, source="case.toml")
     assert exc.value.field == "controller.type" and exc.value.source == "case.toml"
-    assert "valid types: " + ", ".join(controller_tags()) in str(exc.value)
+    assert "valid types: " + ", ".join(sorted(controller_tags())) in str(exc.value)
     with pytest.raises(ConfigError, match="missing required key") as exc:
         parse_controller({"kp": 1.0})
     assert exc.value.field == "controller.type"
@@ -85,7 +85,11 @@ def test_case_file_with_an_unknown_type_lists_the_valid_ones():
             source="c.toml",
         )
     assert exc.value.field == "controller.type"
-    assert "unknown controller type 'lqr'; valid types: cdm, fuzzy-pi-pd, i, none" in str(exc.value)
+    msg = str(exc.value)
+    assert "unknown controller type 'lqr'; valid types: " in msg
+    listed = msg.split("valid types: ")[1].split(" (got")[0].split(", ")
+    assert {"cdm", "fuzzy-pi-pd", "i", "none", "pi", "pid"} <= set(listed)
+    assert listed == sorted(listed)
 
 
 def test_duplicate_tag_is_refused_naming_both(clean_registry):

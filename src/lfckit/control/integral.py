@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING, ClassVar, Literal
 import numpy as np
 
 from lfckit.control.base import Controller, Gains, StateSpace
+from lfckit.control.pi import pi_area
 from lfckit.control.registry import register_controller
 
 if TYPE_CHECKING:
@@ -45,15 +46,8 @@ class IController(Controller):
         systems: Sequence[System],
         ace: list[Expr],
     ) -> list[Expr]:
-        na = len(ace)
-        vals = [c.per_area_values(na) for c in members]
-        out = []
-        for i in range(na):
-            ki = np.asarray([v["ki"][i] for v in vals], dtype=float)
-            idx, xi = bld.state(f"ctrl{i + 1}.int")
-            bld.deriv[idx] = ace[i]
-            out.append(-(xi * ki))
-        return out
+        vals = [c.per_area_values(len(ace)) for c in members]
+        return [pi_area(bld, vals, ace[i], i, proportional=False) for i in range(len(ace))]
 
 
 register_controller(IController)

@@ -49,16 +49,32 @@ class PIController(Controller):
         systems: Sequence[System],
         ace: list[Expr],
     ) -> list[Expr]:
-        na = len(ace)
-        vals = [c.per_area_values(na) for c in members]
-        out = []
-        for i in range(na):
-            ki = np.asarray([v["ki"][i] for v in vals], dtype=float)
-            kp = np.asarray([v["kp"][i] for v in vals], dtype=float)
-            idx, xi = bld.state(f"ctrl{i + 1}.int")
-            bld.deriv[idx] = ace[i]
-            out.append(-(ace[i] * kp + xi * ki))
-        return out
+        vals = [c.per_area_values(len(ace)) for c in members]
+        return [pi_area(bld, vals, ace[i], i) for i in range(len(ace))]
+
+
+def area_gain(vals: Sequence[dict[str, list[float]]], name: str, i: int) -> np.ndarray:
+    """Gain ``name`` of area ``i`` (from 0) over the members, shape ``(M,)``."""
+    return np.asarray([v[name][i] for v in vals], dtype=float)
+
+
+def pi_area(
+    bld: _Builder,
+    vals: Sequence[dict[str, list[float]]],
+    ace_i: Expr,
+    i: int,
+    *,
+    proportional: bool = True,
+) -> Expr:
+    """Add area ``i``'s ACE integrator ``x' = ACE`` (state ``ctrl<i>.int``) to the batch and
+    return ``−(Kp ACE + Ki x)`` (``−Ki x`` without the proportional term); shared by the
+    I, PI and PID controllers, whose realisations start with this state."""
+    ki = area_gain(vals, "ki", i)
+    idx, xi = bld.state(f"ctrl{i + 1}.int")
+    bld.deriv[idx] = ace_i
+    if not proportional:
+        return -(xi * ki)
+    return -(ace_i * area_gain(vals, "kp", i) + xi * ki)
 
 
 register_controller(PIController)

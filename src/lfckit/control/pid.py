@@ -9,6 +9,7 @@ import numpy as np
 
 from lfckit.config.types import PositiveReal
 from lfckit.control.base import Controller, Gains, StateSpace
+from lfckit.control.pi import area_gain, pi_area
 from lfckit.control.registry import register_controller
 
 if TYPE_CHECKING:
@@ -69,12 +70,8 @@ class PIDController(Controller):
         n = np.asarray([c.n for c in members], dtype=float)  # type: ignore[attr-defined]
         out = []
         for i in range(na):
-            ki = np.asarray([v["ki"][i] for v in vals], dtype=float)
-            kp = np.asarray([v["kp"][i] for v in vals], dtype=float)
-            kd = np.asarray([v["kd"][i] for v in vals], dtype=float)
-            idx, xi = bld.state(f"ctrl{i + 1}.int")
-            bld.deriv[idx] = ace[i]
-            u = -(ace[i] * kp + xi * ki)
+            u = pi_area(bld, vals, ace[i], i)
+            kd = area_gain(vals, "kd", i)
             fidx, xf = bld.state(f"ctrl{i + 1}.filt")
             bld.deriv[fidx] = (ace[i] - xf) * n
             # Kd n s/(s+n) ACE = Kd n (ACE − xf),  xf' = n (ACE − xf)

@@ -90,7 +90,7 @@ def controller_class(
     cls = _REGISTRY.get(tag) if isinstance(tag, str) else None
     if cls is None:
         raise ConfigError(
-            f"unknown controller type {tag!r}; valid types: {', '.join(controller_tags())}",
+            f"unknown controller type {tag!r}; valid types: {', '.join(sorted(controller_tags()))}",
             field=field,
             source=source,
         )
@@ -110,7 +110,7 @@ def _validate(data: Any) -> Any:
     if cls is None:
         _fail(
             "controller_type",
-            f"unknown controller type {tag!r}; valid types: {', '.join(controller_tags())}",
+            f"unknown controller type {tag!r}; valid types: {', '.join(sorted(controller_tags()))}",
             ("type",),
             tag,
         )
